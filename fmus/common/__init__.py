@@ -1,0 +1,1 @@
+"""Helpers shared by every physics module and FMU adapter."""

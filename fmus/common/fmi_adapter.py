@@ -1,0 +1,181 @@
+"""What every FMU adapter of this project shares, over ``pythonfmu.Fmi2Slave``.
+
+This is the only module under ``fmus`` (with the ``tlp_*_fmu.py`` scripts)
+that knows FMI. It adds what pythonfmu 0.7 lacks and the project needs:
+
+- units on Real variables (written to ``modelDescription.xml`` with a
+  ``UnitDefinitions`` section, so importers can check connections);
+- array-like variables ``name[i].field`` backed by one numpy array, so the
+  physics sees arrays while FMI sees scalars;
+- outputs declared ``initial=exact`` (``fmpy validate`` needs it);
+- model errors turned into an FMI log message carrying the physics' own
+  text before the status goes to the importer.
+"""
+from __future__ import annotations
+
+import traceback
+
+import numpy as np
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+from xml.etree.ElementTree import Element, SubElement
+
+from fmus.common.checks import ModelAssumptionError, ParameterError
+
+__all__ = ["TlpSlave"]
+
+# SI base-unit exponents of the units this project uses (FMI 2.0 section 2.2.2).
+_BASE_UNITS = {
+    "m": {"m": 1}, "s": {"s": 1}, "kg": {"kg": 1}, "rad": {"rad": 1},
+    "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N/m": {"kg": 1, "s": -2}, "kg/m3": {"kg": 1, "m": -3}, "kg.m2": {"kg": 1, "m": 2},
+    "m2": {"m": 2}, "m3": {"m": 3}, "m4": {"m": 4}, "Pa": {"kg": 1, "m": -1, "s": -2},
+    "N.m2": {"kg": 1, "m": 3, "s": -2}, "m/N": {"kg": -1, "s": 2}, "m/(N.s)": {"kg": -1, "s": 1},
+    "kg/s": {"kg": 1, "s": -1}, "1/s": {"s": -1},
+}
+
+
+class TlpSlave(Fmi2Slave):
+    """Base of the project's FMU slaves: declare variables with units, map arrays, report errors."""
+
+    log_categories = dict(Fmi2Slave.log_categories)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._units: dict[str, str] = {}
+        # value reference -> (attribute, index or None for a scalar attribute)
+        self._slots: dict[int, tuple[str, int | None]] = {}
+        self._settable: set[int] = set()
+        self._plans: dict[tuple, list] = {}
+
+    # ------------------------------------------------------------- declarations
+    def _register_real(self, name, causality, unit, description, getter=None, setter=None,
+                       variability=None):
+        initial = Fmi2Initial.exact if causality == Fmi2Causality.output else None
+        if causality == Fmi2Causality.parameter:
+            variability = variability or Fmi2Variability.fixed
+        kw = dict(causality=causality, description=description, getter=getter, setter=setter)
+        if initial is not None:
+            kw["initial"] = initial
+        if variability is not None:
+            kw["variability"] = variability
+        self.register_variable(Real(name, **kw))
+        if getter is None:  # a plain attribute: served by the fast path too
+            self._slots[len(self.vars) - 1] = (name, None)
+            if causality != Fmi2Causality.output:
+                self._settable.add(len(self.vars) - 1)
+        if unit:
+            self._units[name] = unit
+
+    def parameter(self, name, value, unit, description, kind=float):
+        """A fixed parameter stored as attribute ``name``; kind float, int or str."""
+        setattr(self, name, value)
+        if kind is float:
+            self._register_real(name, Fmi2Causality.parameter, unit, description)
+        elif kind is int:
+            self.register_variable(Integer(name, causality=Fmi2Causality.parameter,
+                                           variability=Fmi2Variability.fixed, description=description))
+        else:
+            self.register_variable(String(name, causality=Fmi2Causality.parameter,
+                                          variability=Fmi2Variability.fixed, description=description))
+
+    def scalar(self, name, causality, value, unit, description):
+        """A Real input or output stored as attribute ``name``."""
+        setattr(self, name, value)
+        self._register_real(name, causality, unit, description)
+
+    def array(self, prefix, field, attr, causality, unit, description, start):
+        """Scalars ``prefix[i].field`` (i from 1) backed by the numpy array ``self.<attr>``."""
+        start = np.asarray(start, dtype=float)
+        setattr(self, attr, start.copy())
+        for i in range(start.size):
+            getter = (lambda i=i: float(getattr(self, attr)[i]))
+            setter = None
+            if causality != Fmi2Causality.output:
+                def setter(v, i=i):
+                    getattr(self, attr)[i] = v
+            self._register_real(f"{prefix}[{i + 1}].{field}", causality, unit,
+                                f"{description} at {prefix} {i + 1}", getter=getter, setter=setter)
+            self._slots[len(self.vars) - 1] = (attr, i)
+            if causality != Fmi2Causality.output:
+                self._settable.add(len(self.vars) - 1)
+
+    # ------------------------------------------------------------- fast value access
+    # pythonfmu calls one Python getter per variable; a master reading a few
+    # hundred node outputs each step would spend more time there than in the
+    # physics. Requests that touch only array variables are served by numpy
+    # fancy indexing, with the plan cached per tuple of value references.
+    def _plan(self, vrs, setting=False):
+        key = (setting, tuple(vrs))
+        plan = self._plans.get(key)
+        if plan is None:
+            allowed = self._settable if setting else self._slots
+            if not all(vr in allowed for vr in key[1]):
+                plan = False
+            else:
+                groups: dict[str, tuple[list, list]] = {}
+                for pos, vr in enumerate(key[1]):
+                    attr, i = self._slots[vr]
+                    g = groups.setdefault(attr, ([], []))
+                    g[0].append(pos)
+                    g[1].append(i)
+                plan = [(attr, np.array(p), None if ix[0] is None else np.array(ix))
+                        for attr, (p, ix) in groups.items()]
+            if len(self._plans) < 64:
+                self._plans[key] = plan
+        return plan
+
+    def get_real(self, vrs):
+        plan = self._plan(vrs)
+        if not plan:
+            return super().get_real(vrs)
+        out = np.empty(len(vrs))
+        for attr, pos, ix in plan:
+            out[pos] = getattr(self, attr) if ix is None else getattr(self, attr)[ix]
+        return out.tolist()
+
+    def set_real(self, vrs, values):
+        plan = self._plan(vrs, setting=True)
+        if not plan:
+            return super().set_real(vrs, values)
+        vals = np.asarray(values, dtype=float)
+        for attr, pos, ix in plan:
+            if ix is None:
+                setattr(self, attr, float(vals[pos[-1]]))
+            else:
+                getattr(self, attr)[ix] = vals[pos]
+
+    # ------------------------------------------------------------- errors
+    def fail(self, exc: BaseException, where: str):
+        """Send the physics' message to the importer's logger, then re-raise.
+
+        Parameter errors and broken model assumptions are the user's to fix:
+        they are logged as errors with the message alone. Anything else is a
+        bug and is logged with its traceback.
+        """
+        if isinstance(exc, (ParameterError, ModelAssumptionError)):
+            msg = f"{self.instance_name}: {where}: {exc}"
+        else:
+            msg = f"{self.instance_name}: {where}: {exc!r}\n{traceback.format_exc()}"
+        self.log(msg, Fmi2Status.error)
+        raise exc
+
+    # ------------------------------------------------------------- XML
+    def to_xml(self, model_options=dict()) -> Element:
+        root = super().to_xml(model_options)
+        if not self._units:
+            return root
+        for sv in root.find("ModelVariables"):
+            unit = self._units.get(sv.get("name"))
+            if unit:
+                sv.find("Real").set("unit", unit)
+        defs = Element("UnitDefinitions")
+        for unit in sorted(set(self._units.values())):
+            u = SubElement(defs, "Unit", name=unit)
+            base = _BASE_UNITS.get(unit)
+            if base:
+                SubElement(u, "BaseUnit", {k: str(v) for k, v in base.items()})
+        cosim = list(root).index(root.find("CoSimulation"))
+        root.insert(cosim + 1, defs)
+        return root

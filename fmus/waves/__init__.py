@@ -1,0 +1,1 @@
+"""Random sea of linear (Airy) waves: spectra, Borgman partition, dispersion, kinematics."""

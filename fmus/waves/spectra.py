@@ -1,0 +1,193 @@
+"""One-sided wave-elevation spectra S(omega) [m^2 s / rad] with their cumulative energy.
+
+Borgman's equal-energy method needs the inverse of the cumulative spectrum,
+so every spectrum here offers ``cumulative(omega)`` [m^2] (energy between 0
+and omega) and ``partition(levels)`` (the frequencies where the cumulative
+energy reaches given values), both accurate to rounding.
+
+References: Pierson & Moskowitz (1964); the paper's eq. (38)-(40);
+Hasselmann et al. (1973) for JONSWAP; DNV-RP-C205 section 3.5.5.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+from fmus.common.checks import check_range
+
+__all__ = ["PiersonMoskowitz", "Jonswap", "GRAVITY"]
+
+GRAVITY = 9.81
+"""Default gravitational acceleration [m/s^2]; the paper's derived values use 9.81."""
+
+
+class _GeneralisedPM:
+    """S(omega) = A / omega^5 exp(-B / omega^4): the shape that PM and JONSWAP share."""
+
+    def __init__(self, A: float, B: float):
+        self.A, self.B = A, B
+
+    def density(self, omega):
+        """Spectral density [m^2 s/rad] at ``omega`` [rad/s]; zero at and below 0."""
+        w = np.asarray(omega, dtype=float)
+        out = np.zeros_like(w)
+        pos = w > 0
+        wp = w[pos]
+        out[pos] = self.A / wp**5 * np.exp(-self.B / wp**4)
+        return out
+
+    def cumulative(self, omega):
+        """Energy [m^2] between 0 and ``omega`` [rad/s]: A/(4B) exp(-B/omega^4)."""
+        w = np.asarray(omega, dtype=float)
+        out = np.zeros_like(w)
+        pos = w > 0
+        out[pos] = self.A / (4 * self.B) * np.exp(-self.B / w[pos] ** 4)
+        return out
+
+    def m0(self, omega_max: float = math.inf) -> float:
+        """Variance of the elevation [m^2] up to ``omega_max`` [rad/s]."""
+        return float(self.cumulative(np.float64(omega_max))) if math.isfinite(omega_max) \
+            else self.A / (4 * self.B)
+
+    def partition(self, levels):
+        """Frequencies [rad/s] at which the cumulative energy equals ``levels`` [m^2]."""
+        e = np.asarray(levels, dtype=float)
+        return (self.B / np.log(self.A / (4 * self.B) / e)) ** 0.25
+
+    @property
+    def peak_frequency(self) -> float:
+        """Frequency of the spectral peak [rad/s]: (4B/5)^(1/4)."""
+        return (0.8 * self.B) ** 0.25
+
+
+class PiersonMoskowitz(_GeneralisedPM):
+    """The paper's Pierson-Moskowitz spectrum, eq. (38)-(40), fixed by Hs alone.
+
+    S(omega) = A0/omega^5 exp(-B/omega^4), A0 = alpha g^2, B = beta / Hs^2.
+
+    Parameters
+    ----------
+    Hs : float
+        Significant wave height [m], > 0.
+    g : float
+        Gravitational acceleration [m/s^2].
+    alpha : float
+        Phillips constant [-], 8.1e-3 in the paper.
+    beta : float
+        [m^2/s^4], 3.11 in the paper. With these constants 4 sqrt(m0) equals
+        1.0012 Hs, not exactly Hs: the paper's constants are rounded.
+    """
+
+    def __init__(self, Hs: float, g: float = GRAVITY, alpha: float = 8.1e-3, beta: float = 3.11):
+        self.Hs = check_range("Hs", Hs, 0.0, lo_open=True, unit="m")
+        self.g = check_range("g", g, 0.0, lo_open=True, unit="m/s2")
+        super().__init__(alpha * g**2, beta / self.Hs**2)
+
+    def __repr__(self):
+        return f"PiersonMoskowitz(Hs={self.Hs:g})"
+
+
+class Jonswap:
+    """JONSWAP spectrum: a PM shape of peak ``2 pi / Tp`` with peak enhancement gamma.
+
+    S(omega) = C S_PM(omega; Hs, Tp) gamma^r, r = exp(-(omega - wp)^2 / (2 sigma^2 wp^2)),
+    sigma = 0.07 below the peak and 0.09 above. C is computed by integration
+    (not Goda's approximation) so that the variance is exactly Hs^2/16;
+    gamma = 1 gives back the PM shape exactly.
+
+    Parameters
+    ----------
+    Hs : float
+        Significant wave height [m], > 0.
+    Tp : float
+        Peak period [s], > 0.
+    gamma : float
+        Peak-enhancement factor [-], in [1, 20] (3.3 for the North Sea).
+    """
+
+    sigma_a = 0.07
+    sigma_b = 0.09
+    _N_TABLE = 4001
+
+    def __init__(self, Hs: float, Tp: float, gamma: float = 3.3):
+        self.Hs = check_range("Hs", Hs, 0.0, lo_open=True, unit="m")
+        self.Tp = check_range("Tp", Tp, 0.0, lo_open=True, unit="s")
+        self.gamma = check_range("gamma", gamma, 1.0, 20.0)
+        wp = 2 * math.pi / self.Tp
+        self._wp = wp
+        self._base = _GeneralisedPM(5.0 / 16.0 * self.Hs**2 * wp**4, 1.25 * wp**4)
+        # The enhancement gamma^r - 1 vanishes (below 1e-30 of the peak) beyond
+        # 12 sigma; its integral is tabulated with Gauss-Legendre panels and
+        # interpolated with the exact derivative (Hermite, error O(h^4)).
+        lo, hi = wp * (1 - 12 * self.sigma_a), wp * (1 + 12 * self.sigma_b)
+        self._bump_lo, self._bump_hi = max(lo, 1e-9), hi
+        x = np.linspace(self._bump_lo, self._bump_hi, self._N_TABLE)
+        gx, gw = np.polynomial.legendre.leggauss(8)
+        a, b = x[:-1], x[1:]
+        mid, half = (a + b) / 2, (b - a) / 2
+        nodes = mid[:, None] + half[:, None] * gx[None, :]
+        panel = (self._bump_density(nodes) * gw[None, :]).sum(axis=1) * half
+        cum = np.concatenate([[0.0], np.cumsum(panel)])
+        self._bump_spline = CubicHermiteSpline(x, cum, self._bump_density(x))
+        self._bump_total = float(cum[-1])
+        self._C = self._base.m0() / (self._base.m0() + self._bump_total)
+
+    def _bump_density(self, w):
+        w = np.asarray(w, dtype=float)
+        return self._base.density(w) * (self._enhancement(w) - 1.0)
+
+    def _enhancement(self, w):
+        sigma = np.where(w <= self._wp, self.sigma_a, self.sigma_b)
+        r = np.exp(-((w - self._wp) ** 2) / (2 * sigma**2 * self._wp**2))
+        return self.gamma**r
+
+    @property
+    def peak_frequency(self) -> float:
+        return self._wp
+
+    def density(self, omega):
+        w = np.asarray(omega, dtype=float)
+        return self._C * self._base.density(w) * self._enhancement(w)
+
+    def cumulative(self, omega):
+        w = np.asarray(omega, dtype=float)
+        bump = np.where(w <= self._bump_lo, 0.0,
+                        np.where(w >= self._bump_hi, self._bump_total,
+                                 self._bump_spline(np.clip(w, self._bump_lo, self._bump_hi))))
+        return self._C * (self._base.cumulative(w) + bump)
+
+    def m0(self, omega_max: float = math.inf) -> float:
+        if not math.isfinite(omega_max):
+            return self.Hs**2 / 16.0
+        return float(self.cumulative(np.float64(omega_max)))
+
+    def partition(self, levels):
+        e = np.asarray(levels, dtype=float)
+        # Safeguarded Newton: the cumulative is monotone and its derivative is
+        # the density; a step leaving the bracket [lo, hi] is replaced by
+        # bisection, so the sharp peak of a large gamma cannot throw it off.
+        total = self.m0()
+        if np.any((e < 0) | (e >= total)):
+            raise ValueError(f"energy levels must lie in [0, {total:g}) m^2")
+        lo = np.full(e.shape, 1e-3 * self._wp)
+        hi = np.full(e.shape, self._wp)
+        while np.any(self.cumulative(hi) < e):
+            hi = np.where(self.cumulative(hi) < e, 2 * hi, hi)
+        w = 0.5 * (lo + hi)
+        for _ in range(200):
+            f = self.cumulative(w) - e
+            lo = np.where(f < 0, w, lo)
+            hi = np.where(f >= 0, w, hi)
+            newton = w - f / np.maximum(self.density(w), 1e-300)
+            inside = (newton > lo) & (newton < hi)
+            w_new = np.where(inside, newton, 0.5 * (lo + hi))
+            done = np.abs(w_new - w) <= 4e-16 * w
+            w = w_new
+            if np.all(done):
+                break
+        return w
+
+    def __repr__(self):
+        return f"Jonswap(Hs={self.Hs:g}, Tp={self.Tp:g}, gamma={self.gamma:g})"

@@ -1,0 +1,222 @@
+"""A long-crested random sea: Borgman components and Airy kinematics at any points and times.
+
+Coordinates follow the paper: ``x`` [m] is the height above the sea floor
+(mean water level at x = depth), ``y`` [m] the horizontal position along the
+direction the waves travel, ``t`` [s] time. Component n has
+
+    eta_n = a cos(theta_n),  theta_n = k_n y - omega_n t + eps_n.
+
+Amplitude: each Borgman band carries m0/N, so a = sqrt(2 m0 / N). The
+paper's eq. (41) prints sqrt(A0/(4 B N)) = sqrt(m0/N), which gives only
+half the variance (4 std(eta) = Hs / sqrt(2)); see docs/model-decisions.md.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fmus.common.checks import ParameterError, check_choice, check_int, check_range
+from fmus.waves.dispersion import wave_number
+from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz
+
+__all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum",
+           "STRETCHING_MODES", "FREQUENCY_RULES"]
+
+STRETCHING_MODES = ("wheeler", "none", "vertical")
+"""Kinematics above the mean water level:
+
+- ``wheeler`` (default): the water column from the floor to the instantaneous
+  surface is mapped onto [0, depth], x' = x d / (d + eta); kinematics at the
+  surface are those linear theory gives at the MWL; zero above the surface.
+- ``none``: linear theory below the MWL, zero above it (OpenFAST WaveStMod=0).
+- ``vertical``: below the MWL as linear theory; from the MWL to the surface
+  the MWL values (OpenFAST WaveStMod=1); zero above the surface.
+"""
+
+FREQUENCY_RULES = ("median", "upper")
+"""Which frequency represents a Borgman band:
+
+- ``median`` (default): the frequency that halves the band's energy; the
+  result hardly depends on the terminal frequency omega_max.
+- ``upper``: the band's upper edge, as in the paper's eq. (41)-(42); the last
+  component then sits at omega_max itself.
+"""
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Fluid velocity [m/s] and local acceleration [m/s^2]; ``u`` horizontal (+y), ``w`` vertical (+x)."""
+
+    u: np.ndarray
+    w: np.ndarray
+    du: np.ndarray
+    dw: np.ndarray
+
+
+def phases_from_seed(seed: int, n: int) -> np.ndarray:
+    """N phases uniform on [0, 2 pi), the same bit for bit on every platform and numpy version.
+
+    They come from the raw 64-bit stream of PCG64 (whose stream numpy
+    guarantees not to change), the top 53 bits taken as a fraction; no
+    distribution method (whose algorithms numpy may revise) is involved.
+    """
+    seed = check_int("seed", seed, 0, 2**63 - 1)
+    raw = np.random.PCG64(seed).random_raw(n)
+    return (raw >> np.uint64(11)).astype(np.float64) * (2.0 * math.pi / 2.0**53)
+
+
+def make_spectrum(kind: str, Hs: float, Tp: float = 0.0, gamma: float = 3.3, g: float = GRAVITY):
+    """A spectrum by name: ``pierson-moskowitz`` (Hs only) or ``jonswap`` (Hs, Tp, gamma).
+
+    For JONSWAP, ``Tp = 0`` takes the peak period of the paper's PM spectrum
+    of the same Hs, so that ``jonswap`` with gamma = 1 is the PM shape.
+    """
+    kind = check_choice("spectrum", kind, ("pierson-moskowitz", "jonswap"))
+    if kind == "pierson-moskowitz":
+        return PiersonMoskowitz(Hs, g=g)
+    if Tp == 0.0:
+        Tp = 2 * math.pi / PiersonMoskowitz(Hs, g=g).peak_frequency
+    return Jonswap(Hs, Tp, gamma)
+
+
+class WaveField:
+    """Random sea by Borgman's equal-energy method, linear theory in finite depth.
+
+    Parameters
+    ----------
+    spectrum : PiersonMoskowitz, Jonswap or None
+        The target spectrum; None is calm water (no components).
+    n_components : int
+        Number of Borgman bands N, >= 1. Default 200.
+    omega_max : float
+        Terminal frequency F [rad/s], above the spectral peak. Default 2 pi
+        (1 Hz), well above the paper's Case 1 pitch frequency (0.83 Hz), so
+        that every resonance of the paper's models lies inside the band.
+    depth : float
+        Water depth d [m], > 0. Default 500 (the paper).
+    seed : int
+        Seed of the phases, >= 0. Default 1.
+    frequency_rule : str
+        ``median`` (default) or ``upper``; see :data:`FREQUENCY_RULES`.
+    stretching : str
+        ``wheeler`` (default), ``none`` or ``vertical``; see :data:`STRETCHING_MODES`.
+    g : float
+        Gravitational acceleration [m/s^2].
+    phases : array, optional
+        Phases [rad] to use instead of those of ``seed``.
+    """
+
+    def __init__(self, spectrum, n_components: int = 200, omega_max: float = 2 * math.pi,
+                 depth: float = 500.0, seed: int = 1, frequency_rule: str = "median",
+                 stretching: str = "wheeler", g: float = GRAVITY, phases=None):
+        self.spectrum = spectrum
+        self.n_components = check_int("n_components", n_components, 1)
+        self.depth = check_range("depth", depth, 0.0, lo_open=True, unit="m")
+        self.g = check_range("g", g, 0.0, lo_open=True, unit="m/s2")
+        self.seed = check_int("seed", seed, 0, 2**63 - 1)
+        self.frequency_rule = check_choice("frequency_rule", frequency_rule, FREQUENCY_RULES)
+        self.stretching = check_choice("stretching", stretching, STRETCHING_MODES)
+        self.omega_max = check_range("omega_max", omega_max, 0.0, lo_open=True, unit="rad/s")
+        if spectrum is None:
+            empty = np.zeros(0)
+            self.partition_edges = empty
+            self.m0 = 0.0
+            self._set_components(empty, empty, empty)
+            return
+        wp = spectrum.peak_frequency
+        if not self.omega_max > wp:
+            raise ParameterError("omega_max", omega_max,
+                                 f"> {wp:.4g} rad/s, the peak frequency of {spectrum!r}", "rad/s")
+        N = self.n_components
+        self.m0 = spectrum.m0(self.omega_max)
+        n = np.arange(1, N + 1, dtype=float)
+        edges = spectrum.partition(self.m0 * n[:-1] / N)
+        self.partition_edges = np.concatenate([[0.0], edges, [self.omega_max]])
+        if self.frequency_rule == "median":
+            self.omega = spectrum.partition(self.m0 * (n - 0.5) / N)
+        else:
+            self.omega = self.partition_edges[1:].copy()
+        if phases is None:
+            phases = phases_from_seed(self.seed, N)
+        phases = np.asarray(phases, dtype=float)
+        if phases.shape != (N,):
+            raise ParameterError("phases", f"array of shape {phases.shape}", f"shape ({N},)")
+        self._set_components(self.omega, np.full(N, math.sqrt(2.0 * self.m0 / N)), phases)
+
+    def _set_components(self, omega, amplitude, phase):
+        self.omega = np.array(omega, dtype=float)
+        self.amplitude = np.array(amplitude, dtype=float)
+        self.phase = np.array(phase, dtype=float)
+        self.k = wave_number(self.omega, self.depth, self.g)
+        # cosh(kx)/sinh(kd) = [e^{k(x-d)} + e^{-k(x+d)}] / [1 - e^{-2kd}]: no overflow in deep water
+        self._inv = 1.0 / -np.expm1(-2.0 * self.k * self.depth)
+
+    @classmethod
+    def from_components(cls, omega, amplitude, phase, depth: float = 500.0,
+                        stretching: str = "wheeler", g: float = GRAVITY) -> "WaveField":
+        """A sea of given components: frequencies [rad/s], amplitudes [m], phases [rad].
+
+        One component is a regular Airy wave; use it for tests and for
+        deterministic design waves.
+        """
+        wf = cls(None, depth=depth, stretching=stretching, g=g)
+        wf._set_components(np.atleast_1d(omega), np.atleast_1d(amplitude), np.atleast_1d(phase))
+        wf.n_components = wf.omega.size
+        wf.m0 = float(np.sum(wf.amplitude**2) / 2)
+        return wf
+
+    # ------------------------------------------------------------------ elevation
+    def _theta(self, y, t):
+        return self.k * y[..., None] - self.omega * t[..., None] + self.phase
+
+    def elevation(self, y, t, chunk: int = 20000):
+        """Surface elevation eta [m] above the MWL at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
+        y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
+        shape = y.shape
+        yf, tf = y.ravel(), t.ravel()
+        out = np.empty(yf.size)
+        for i in range(0, yf.size, chunk):
+            out[i:i + chunk] = np.cos(self._theta(yf[i:i + chunk], tf[i:i + chunk])) @ self.amplitude
+        return out.reshape(shape)
+
+    # ------------------------------------------------------------------ kinematics
+    def _depth_factors(self, x):
+        """cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d), shape x.shape + (N,)."""
+        kx = self.k * x[..., None]
+        kd = self.k * self.depth
+        e1 = np.exp(kx - kd)
+        e2 = np.exp(-kx - kd)
+        return (e1 + e2) * self._inv, (e1 - e2) * self._inv
+
+    def kinematics(self, x, y, t) -> Kinematics:
+        """Fluid velocity and local acceleration at heights ``x`` [m], positions ``y`` [m], times ``t`` [s].
+
+        Inputs broadcast together; each output has the broadcast shape. Points
+        above the water (as the stretching mode defines it) get zeros.
+        """
+        x, y, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, t)))
+        if y.size and np.all(y == y.flat[0]) and np.all(t == t.flat[0]):
+            # The usual case (stations at their undisplaced y, one instant): one phase vector serves all.
+            theta = self._theta(y.flat[0:1], t.flat[0:1])[0]
+        else:
+            theta = self._theta(y, t)
+        c, s = np.cos(theta), np.sin(theta)
+        d = self.depth
+        if self.stretching == "none":
+            x_eval = x
+            wet = x <= d
+        else:
+            eta = c @ self.amplitude
+            wet = x <= d + eta
+            x_eval = x * d / (d + eta) if self.stretching == "wheeler" else np.minimum(x, d)
+        ch, sh = self._depth_factors(np.where(wet, x_eval, d))
+        aw = self.amplitude * self.omega
+        aw2 = aw * self.omega
+        u = np.sum(ch * (c * aw), axis=-1)
+        w = np.sum(sh * (s * aw), axis=-1)
+        du = np.sum(ch * (s * aw2), axis=-1)
+        dw = -np.sum(sh * (c * aw2), axis=-1)
+        z = np.where(wet, 1.0, 0.0)
+        return Kinematics(u * z, w * z, du * z, dw * z)

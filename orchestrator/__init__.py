@@ -1,0 +1,1 @@
+"""The master side: builds FMUs, couples them through FMI, runs scenarios."""

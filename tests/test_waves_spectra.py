@@ -1,0 +1,107 @@
+"""Spectra, Borgman partition and dispersion against closed forms."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from fmus.common.checks import ParameterError
+from fmus.waves.dispersion import wave_number
+from fmus.waves.spectra import Jonswap, PiersonMoskowitz
+from fmus.waves.wave_field import WaveField
+
+G = 9.81
+
+
+def test_pm_constants_match_paper_and_hs():
+    pm = PiersonMoskowitz(9.0)
+    assert pm.A == pytest.approx(8.1e-3 * G**2, rel=1e-15)
+    assert pm.B == pytest.approx(3.11 / 81.0, rel=1e-15)
+    # The paper's rounded constants give 4 sqrt(m0) = Hs sqrt(8.1e-3 g^2 16 / (4 * 3.11)).
+    expected = math.sqrt(8.1e-3 * G**2 * 16 / (4 * 3.11))
+    assert 4 * math.sqrt(pm.m0()) / 9.0 == pytest.approx(expected, rel=1e-12)
+    assert abs(expected - 1) < 2e-3
+    # m0 closed form against quadrature of the density
+    m0, _ = quad(lambda w: float(pm.density(w)), 0.05, 50, limit=200)
+    assert m0 == pytest.approx(pm.m0(50.0), rel=1e-8)
+
+
+@pytest.mark.parametrize("spectrum", [PiersonMoskowitz(9.0), PiersonMoskowitz(15.0),
+                                      Jonswap(9.0, 12.0, 3.3), Jonswap(15.0, 16.0, 7.0)],
+                         ids=repr)
+def test_borgman_bands_carry_equal_energy(spectrum):
+    wf = WaveField(spectrum, n_components=100, omega_max=2 * math.pi)
+    edges = wf.partition_edges
+    band = np.array([quad(lambda w: float(spectrum.density(w)), a, b, limit=200,
+                          epsabs=0, epsrel=1e-12)[0] for a, b in zip(edges[:-1], edges[1:])])
+    assert band.sum() == pytest.approx(wf.m0, rel=1e-9)
+    np.testing.assert_allclose(band, wf.m0 / 100, rtol=1e-7)
+    # each component sits inside its band and the amplitudes carry m0
+    assert np.all((wf.omega > edges[:-1]) & (wf.omega < edges[1:]))
+    assert np.sum(wf.amplitude**2 / 2) == pytest.approx(wf.m0, rel=1e-14)
+
+
+def test_paper_partition_formula():
+    """omega_n = (B / (ln(N/n) + B/F^4))^(1/4), eq. (42), for the 'upper' rule."""
+    pm, N, F = PiersonMoskowitz(9.0), 50, 3.0
+    wf = WaveField(pm, n_components=N, omega_max=F, frequency_rule="upper")
+    n = np.arange(1, N + 1)
+    np.testing.assert_allclose(wf.omega, (pm.B / (np.log(N / n) + pm.B / F**4)) ** 0.25, rtol=1e-14)
+    assert wf.omega[-1] == pytest.approx(F, rel=1e-15)
+
+
+def test_jonswap_gamma_one_is_pm_shape_and_normalised():
+    pm = PiersonMoskowitz(9.0)
+    tp = 2 * math.pi / pm.peak_frequency
+    j1 = Jonswap(9.0, tp, 1.0)
+    w = np.linspace(0.1, 5, 400)
+    ratio = j1.density(w) / pm.density(w)
+    np.testing.assert_allclose(ratio, ratio[0], rtol=1e-13)  # same shape
+    # scale differs only by the paper's rounded constants (m0 = Hs^2/16 exactly for JONSWAP)
+    assert ratio[0] == pytest.approx((9.0**2 / 16) / pm.m0(), rel=1e-12)
+    for gamma in (1.0, 3.3, 7.0):
+        j = Jonswap(9.0, 12.0, gamma)
+        total, _ = quad(lambda x: float(j.density(x)), 0.05, 40, limit=400, points=[j.peak_frequency])
+        assert j.m0() == 81 / 16
+        # the tail above 40 rad/s holds m0 B / 40^4 ~ 4e-8 of the energy
+        assert total == pytest.approx(81 / 16, rel=1e-7)
+        assert float(j.cumulative(40.0)) == pytest.approx(total, rel=1e-9)
+        # peak of the density is at 2 pi / Tp
+        ws = np.linspace(0.3, 0.8, 200001)
+        assert ws[np.argmax(j.density(ws))] == pytest.approx(2 * math.pi / 12.0, abs=1e-5)
+
+
+def test_dispersion_limits_and_residual():
+    w = np.geomspace(1e-3, 8.0, 500)
+    for d in (1.0, 30.0, 500.0, 5000.0):
+        k = wave_number(w, d, G)
+        resid = np.abs(w**2 - G * k * np.tanh(k * d)) / w**2
+        assert resid.max() < 4e-15
+    # deep water: k -> omega^2/g when kd >> 1
+    wd = np.array([2.0, 4.0, 6.0])
+    np.testing.assert_allclose(wave_number(wd, 500.0, G), wd**2 / G, rtol=1e-14)
+    # shallow water: k d << 1 -> k = omega / sqrt(g d) (1 + (kd)^2/6 + ...)
+    ws, d = np.array([1e-3, 1e-2]), 10.0
+    k = wave_number(ws, d, G)
+    k0 = ws / math.sqrt(G * d)
+    np.testing.assert_allclose(k, k0 * (1 + (k0 * d) ** 2 / 6), rtol=1e-8)
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    (dict(spectrum=PiersonMoskowitz(9.0), n_components=0), "n_components"),
+    (dict(spectrum=PiersonMoskowitz(9.0), omega_max=0.3), "omega_max"),
+    (dict(spectrum=PiersonMoskowitz(9.0), depth=-5.0), "depth"),
+    (dict(spectrum=PiersonMoskowitz(9.0), stretching="bogus"), "stretching"),
+    (dict(spectrum=PiersonMoskowitz(9.0), seed=-1), "seed"),
+])
+def test_bad_parameters_name_parameter_value_and_range(kwargs, name):
+    with pytest.raises(ParameterError) as err:
+        WaveField(**kwargs)
+    msg = str(err.value)
+    assert err.value.name == name and name in msg and "allowed" in msg
+    assert repr(kwargs[name] if name != "spectrum" else None) in msg or str(kwargs[name]) in msg
+
+
+def test_bad_hs_refused():
+    with pytest.raises(ParameterError, match=r"Hs = -1.0 m is out of range: allowed \(0, inf\)"):
+        PiersonMoskowitz(-1.0)
