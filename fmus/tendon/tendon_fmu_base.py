@@ -1,0 +1,143 @@
+"""What the beam and spring tendon FMUs share: one interface, so a master swaps them by file name.
+
+Inputs: the force of the hull on the tendon top (``hinge_fx`` upward =
+top tension, ``hinge_fy`` lateral), held over each step, and the fluid
+kinematics at the nodes at the step's start (``node[i].u`` ...).
+Outputs: the top position and velocity at the step's end, the step
+compliance (d position / d force and d velocity / d force, 2 x 2 each, of the
+last step), tensions, setdown, the node displacements and heights, the
+surge at ``probe_height`` and the energies.
+
+A broken model assumption (slack tendon, non-finite state) makes ``doStep``
+return fmi2Discard with a log message giving the time, the place and the
+value; the state stays that of the step's start.
+"""
+import pickle
+
+import numpy as np
+from pythonfmu import Fmi2Causality
+from pythonfmu.enums import Fmi2Status
+
+from fmus.common.checks import ModelAssumptionError, check_range
+from fmus.common.fmi_adapter import TlpSlave
+from fmus.tendon.interface import NodeKinematics
+
+_COMPLIANCE = (("dx_dfx", 0, 0, "m/N"), ("dx_dfy", 0, 1, "m/N"), ("dy_dfx", 1, 0, "m/N"), ("dy_dfy", 1, 1, "m/N"))
+_COMPLIANCE_V = (("dvx_dfx", 0, 0), ("dvx_dfy", 0, 1), ("dvy_dfx", 1, 0), ("dvy_dfy", 1, 1))
+
+
+class TendonFmuBase(TlpSlave):
+    """Variables and life cycle common to the tendon FMUs; subclasses make ``self.model``."""
+
+    author = "tlp-cosim developers"
+    version = "0.1.0"
+
+    def __init__(self, n_nodes: int = 50, **kwargs):
+        super().__init__(**kwargs)
+        self.n_nodes = int(n_nodes)
+        C = Fmi2Causality
+        self.parameter("probe_height", 282.0, "m", "Height above the sea floor where probe_y is reported")
+        self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)")
+        self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top (tension)")
+        self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top (+y)")
+        n = self.n_nodes
+        for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
+                                        ("w", "_w", "m/s", "Vertical fluid velocity"),
+                                        ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
+                                        ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
+            self.array("node", field, attr, C.input, unit, what, np.zeros(n))
+        for name, unit, what in (("hinge_x", "m", "Height of the tendon top above the sea floor"),
+                                 ("hinge_y", "m", "Surge of the tendon top"),
+                                 ("hinge_vx", "m/s", "Vertical velocity of the tendon top"),
+                                 ("hinge_vy", "m/s", "Lateral velocity of the tendon top"),
+                                 ("top_tension", "N", "Tension at the top (the vertical top force)"),
+                                 ("bottom_tension", "N", "Effective tension at the anchor"),
+                                 ("setdown", "m", "Length minus the height of the top"),
+                                 ("probe_y", "m", "Surge of the tendon at probe_height"),
+                                 ("kinetic_energy", "J", "Kinetic energy of the lateral motion"),
+                                 ("strain_energy", "J", "Strain energy of the lateral motion")):
+            self.scalar(name, C.output, 0.0, unit, what)
+        self.hinge_x = 470.0
+        for name, i, j, unit in _COMPLIANCE:
+            self.scalar(name, C.output, 0.0, unit, f"Step compliance d hinge_{'xy'[i]} / d hinge_f{'xy'[j]}")
+        for name, i, j in _COMPLIANCE_V:
+            self.scalar(name, C.output, 0.0, "m/(N.s)", f"Step compliance d hinge_v{'xy'[i]} / d hinge_f{'xy'[j]}")
+        self.array("node", "y", "_node_y", C.output, "m", "Lateral displacement", np.zeros(n))
+        self.array("node", "x", "_node_x", C.output, "m", "Height above the sea floor",
+                   470.0 * np.arange(1, n + 1) / n)
+        self.model = None
+
+    # subclasses: build the physics object from the parameters and place it at rest
+    def make_model(self):
+        raise NotImplementedError
+
+    def bottom_tension_of(self) -> float:
+        raise NotImplementedError
+
+    def _publish(self, compliance=None):
+        m = self.model
+        self.hinge_x, self.hinge_y = map(float, m.top_position)
+        self.hinge_vx, self.hinge_vy = map(float, m.top_velocity)
+        self.top_tension = float(m.top_force[0])
+        self.bottom_tension = self.bottom_tension_of()
+        self.setdown = float(m.setdown)
+        self.probe_y = m.displacement_at(self.probe_height)
+        self.kinetic_energy, self.strain_energy = m.energy()
+        self._node_y = np.array(m.v, dtype=float)
+        self._node_x = np.array(m.node_heights(), dtype=float)
+        if compliance is not None:
+            for name, i, j, _ in _COMPLIANCE:
+                setattr(self, name, float(compliance.position[i, j]))
+            for name, i, j in _COMPLIANCE_V:
+                setattr(self, name, float(compliance.velocity[i, j]))
+
+    def exit_initialization_mode(self):
+        try:
+            check_range("probe_height", self.probe_height, 0.0, unit="m")
+            self.model = self.make_model()
+            self.model.check_tension(self.hinge_fx)
+            self._publish()
+        except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
+            self.fail(exc, "initialisation")
+
+    def do_step(self, current_time, step_size):
+        kin = NodeKinematics(self._u, self._w, self._du, self._dw)
+        saved = self.model.get_state()
+        try:
+            self.model.t = current_time
+            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
+        except ModelAssumptionError as exc:
+            self.model.restore(saved)
+            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
+            return False
+        except Exception as exc:  # noqa: BLE001
+            self.fail(exc, f"step at t = {current_time:g} s")
+        self._publish(c)
+        return True
+
+    # ------------------------------------------------------------- FMU state
+    # Only what defines the future: the physics state, the inputs and the
+    # last compliance (outputs are recomputed from the state).
+    def _get_fmu_state(self):
+        names = [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V]
+        return {"model": self.model.get_state() if self.model is not None else None,
+                "inputs": (self.hinge_fx, self.hinge_fy, self._u.copy(), self._w.copy(),
+                           self._du.copy(), self._dw.copy()),
+                "compliance": {n: getattr(self, n) for n in names}}
+
+    def _set_fmu_state(self, state):
+        self.hinge_fx, self.hinge_fy, u, w, du, dw = state["inputs"]
+        self._u, self._w, self._du, self._dw = (np.array(a) for a in (u, w, du, dw))
+        if state["model"] is not None:
+            self.model.restore(state["model"])
+            self._publish()
+        for n, v in state["compliance"].items():
+            setattr(self, n, v)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return pickle.dumps(state, protocol=4)
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes):
+        return pickle.loads(data)

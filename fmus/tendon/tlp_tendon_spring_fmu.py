@@ -1,0 +1,24 @@
+"""FMU adapter of the massless spring tendon (``fmus.tendon.spring.SpringTendon``)."""
+# No "from __future__" here: pythonfmu prepends an import when it rewrites __init__ defaults.
+
+from fmus.tendon.spring import SpringTendon
+from fmus.tendon.tendon_fmu_base import TendonFmuBase
+
+
+class TlpTendonSpring(TendonFmuBase):
+    description = ("TLP tendon as a massless straight spring from the anchor to the hull hinge (the model "
+                   "Adrezin & Benaroya 1999 argue against): no mass, no wave load; inextensible unless EA > 0. "
+                   "Same interface as TlpTendonBeam.")
+
+    def __init__(self, n_nodes: int = 50, **kwargs):
+        super().__init__(n_nodes=n_nodes, **kwargs)
+        self.parameter("length", 470.0, "m", "Tendon length l")
+        self.parameter("EA", 0.0, "N", "Axial stiffness; 0 for an inextensible chord")
+
+    def make_model(self):
+        m = SpringTendon(self.length, self.EA, self.n_nodes, top_tension=self.hinge_fx)
+        m.place(self.initial_top_offset, self.hinge_fx)
+        return m
+
+    def bottom_tension_of(self):
+        return float(abs(complex(*self.model.top_force)))
