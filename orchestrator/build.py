@@ -53,6 +53,7 @@ class FmuSpec:
 FMU_SPECS = (
     FmuSpec("waves", "waves/tlp_waves_fmu.py", "TlpWaves", lambda c: {"n_stations": c.n_stations}),
     FmuSpec("beam", "tendon/tlp_tendon_beam_fmu.py", "TlpTendonBeam", lambda c: {"n_nodes": c.tendon_nodes}),
+    FmuSpec("hull", "hull/tlp_hull_fmu.py", "TlpHull", lambda c: {"n_strips": c.hull_strips}),
     FmuSpec("spring", "tendon/tlp_tendon_spring_fmu.py", "TlpTendonSpring", lambda c: {"n_nodes": c.tendon_nodes}),
 )
 

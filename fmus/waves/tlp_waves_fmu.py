@@ -49,6 +49,7 @@ class TlpWaves(TlpSlave):
                    500.0 * (np.arange(n) + 0.5) / n)
         self.array("station", "y", "_y", C.input, "m", "Horizontal position", np.zeros(n))
         self.scalar("eta", C.output, 0.0, "m", "Surface elevation above the MWL at y = 0")
+        self.scalar("eta_rate", C.output, 0.0, "m/s", "Rate of the surface elevation at y = 0")
         for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
                                         ("w", "_w", "m/s", "Vertical fluid velocity"),
                                         ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
@@ -67,6 +68,7 @@ class TlpWaves(TlpSlave):
         kin = self._field.kinematics(self._x, self._y, t)
         self._u, self._w, self._du, self._dw = kin.u, kin.w, kin.du, kin.dw
         self.eta = float(self._field.elevation(0.0, t))
+        self.eta_rate = float(self._field.elevation_rate(0.0, t))
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._t0 = float(start_time)

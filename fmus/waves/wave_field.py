@@ -181,6 +181,11 @@ class WaveField:
             out[i:i + chunk] = np.cos(self._theta(yf[i:i + chunk], tf[i:i + chunk])) @ self.amplitude
         return out.reshape(shape)
 
+    def elevation_rate(self, y, t):
+        """d eta / dt [m/s] at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
+        y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
+        return (np.sin(self._theta(y.ravel(), t.ravel())) @ (self.amplitude * self.omega)).reshape(y.shape)
+
     # ------------------------------------------------------------------ kinematics
     def _depth_factors(self, x):
         """cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d), shape x.shape + (N,)."""

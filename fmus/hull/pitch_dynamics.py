@@ -1,0 +1,236 @@
+"""The hull's equations of motion: a rigid body pinned at its bottom end (paper eq. 30-32, 36 corrected).
+
+Coordinates q = (X, Y, phi): hinge height above the sea floor, hinge surge,
+pitch from the vertical (positive leaning toward +y). The centre of mass is
+at (X + a cos phi, Y + a sin phi). Lagrange's equations give
+
+    M (X'' - a sin phi phi'' - a cos phi phi'^2) = Fb - M g + F_fl,x - f_x
+    M (Y'' + a cos phi phi'' - a sin phi phi'^2) = F_fl,y - f_y
+    J_H phi'' + M a (Y'' cos phi - X'' sin phi) - M g a sin phi + Fb l_b = Q_fl
+
+with J_H = Jcm + M a^2 and (f_x, f_y) the force of the hull on the tendon
+top (the hull feels its opposite). The third is the paper's pitch equation
+(32); its eq. (36) as printed has the sign of the inertia coupling term
+flipped: with the hinge accelerating toward +y (Y'' > 0) a hull leaning
+forward must be pushed back, so M a Y'' cos phi enters with the sign of
+J_H phi''. The first two, solved for the hinge force with the hinge's
+acceleration given, are the paper's hinge reactions (30)-(31).
+
+Two ways to run it:
+
+- ``hinge="free"``: the hinge force is an input (held over a macro step)
+  and the hull moves as a free body: the partner of the force/force
+  interface-Jacobian coupling. The step compliance d(hinge state)/d(force)
+  is returned with every step.
+- ``hinge="fixed"``: the hinge is held where it is and only the pitch moves;
+  the hinge reaction comes out. Used for the closed-form checks.
+
+Integrator: HHT-alpha (Hilber-Hughes-Taylor) on substeps of at most
+``max_substep``, Newton on the nonlinear residual. It is implicit and
+unconditionally stable, second order, and damps the components far above
+the step's resolution (spectral radius (1 + alpha)/(1 - alpha) at infinite
+frequency, 0.905 for the default alpha = -0.05): the free hull of Case 1
+has a pitch mode about its centre of mass of thousands of rad/s (its
+Jcm is tiny) that no step should have to follow.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fmus.common.checks import ModelAssumptionError, check_choice
+from fmus.hull.column_loads import StripKinematics, column_loads, strip_positions
+from fmus.hull.hydrostatics import check_submergence, hydrostatics
+from fmus.hull.properties import HullProperties
+from fmus.tendon.interface import StepCompliance
+
+__all__ = ["RigidHull", "SeaAtHull"]
+
+
+class SeaAtHull:
+    """What the sea gives the hull over a macro step: the elevation at the hull and its rate, strip kinematics."""
+
+    def __init__(self, eta: float = 0.0, eta_rate: float = 0.0, strips: StripKinematics | None = None,
+                 n_strips: int = 10):
+        self.eta, self.eta_rate = float(eta), float(eta_rate)
+        self.strips = strips if strips is not None else StripKinematics.still(n_strips)
+
+    def at(self, tau: float):
+        """Elevation and strip kinematics tau [s] after the step's start (velocities extrapolated)."""
+        s = self.strips
+        return (self.eta + self.eta_rate * tau,
+                StripKinematics(s.u + s.du * tau, s.w + s.dw * tau, s.du, s.dw))
+
+
+class RigidHull:
+    """The rigid hull pinned at its bottom end. State q = (X, Y, phi) [m, m, rad], its rates and accelerations."""
+
+    def __init__(self, props: HullProperties = HullProperties(), hinge_height: float = 470.0,
+                 hinge_surge: float = 0.0, pitch: float = 0.0, hinge: str = "free"):
+        self.props = props
+        self.hinge = check_choice("hinge", hinge, ("free", "fixed"))
+        self.q = np.array([hinge_height, hinge_surge, pitch], dtype=float)
+        self.qd = np.zeros(3)
+        self.qdd = np.zeros(3)
+        self.t = 0.0
+        self.top_force = np.zeros(2)        # force of the hull on the tendon top, last step
+        self.reaction = np.zeros(2)         # with a fixed hinge: force the hinge takes (on the tendon)
+        self.max_newton = 10
+        self.newton_tol = 1e-10
+
+    # ------------------------------------------------------------------ model
+    def mass_matrix(self, q, submerged_length: float) -> np.ndarray:
+        p = self.props
+        M, a = p.mass, p.cm_height
+        s, c = math.sin(q[2]), math.cos(q[2])
+        mm = np.array([[M, 0.0, -M * a * s],
+                       [0.0, M, M * a * c],
+                       [-M * a * s, M * a * c, p.inertia_hinge]])
+        if p.CA_body > 0.0 and submerged_length > 0.0:
+            # lateral added mass on the submerged column: m_a int n n^T dzeta, n = (-s, c, zeta)
+            ma = p.CA_body * p.water_density * p.section_area
+            L = submerged_length
+            n0 = np.array([-s, c, 0.0])
+            e = np.array([0.0, 0.0, 1.0])
+            mm = mm + ma * (L * np.outer(n0, n0) + L**2 / 2 * (np.outer(n0, e) + np.outer(e, n0))
+                            + L**3 / 3 * np.outer(e, e))
+        return mm
+
+    def forces(self, q, qd, eta: float, kin: StripKinematics):
+        """Generalised forces on (X, Y, phi) except the hinge force, and their velocity derivative."""
+        p = self.props
+        hs = hydrostatics(p, q[0], q[2], eta)
+        M, a, g = p.mass, p.cm_height, p.g
+        s, c = math.sin(q[2]), math.cos(q[2])
+        Q = np.array([hs.buoyancy - M * g + M * a * c * qd[2] ** 2,
+                      M * a * s * qd[2] ** 2,
+                      M * g * a * s + hs.moment])
+        Qf, dQ = column_loads(p, q, qd, hs.submerged_length, kin)
+        # centripetal terms' velocity derivative
+        dQ = dQ.copy()
+        dQ[0, 2] += 2 * M * a * c * qd[2]
+        dQ[1, 2] += 2 * M * a * s * qd[2]
+        return Q + Qf, dQ, hs, Qf
+
+    # ------------------------------------------------------------------ outputs
+    def hydrostatics(self, eta: float = 0.0):
+        return hydrostatics(self.props, self.q[0], self.q[2], eta)
+
+    def strip_positions(self, eta: float = 0.0):
+        return strip_positions(self.q, self.props.n_strips, self.hydrostatics(eta).submerged_length)
+
+    def centre_of_mass(self) -> np.ndarray:
+        a = self.props.cm_height
+        return np.array([self.q[0] + a * math.cos(self.q[2]), self.q[1] + a * math.sin(self.q[2])])
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy [J] of the hull (with its added mass, if any)."""
+        return float(0.5 * self.qd @ self.mass_matrix(self.q, self.hydrostatics().submerged_length) @ self.qd)
+
+    def get_state(self) -> dict:
+        return {"t": self.t, "q": self.q.copy(), "qd": self.qd.copy(), "qdd": self.qdd.copy(),
+                "top_force": self.top_force.copy(), "reaction": self.reaction.copy()}
+
+    def restore(self, st: dict):
+        self.t = float(st["t"])
+        self.q, self.qd, self.qdd = (np.array(st[k], dtype=float) for k in ("q", "qd", "qdd"))
+        self.top_force = np.array(st["top_force"], dtype=float)
+        self.reaction = np.array(st["reaction"], dtype=float)
+
+    # ------------------------------------------------------------------ dynamics
+    def _stiffness(self, q, qd, eta, kin):
+        """-dQ/dq by central differences (3 columns); used as the Newton matrix over the macro step."""
+        K = np.empty((3, 3))
+        for j, h in enumerate((1e-4, 1e-4, 1e-6)):
+            e = np.zeros(3)
+            e[j] = h
+            K[:, j] = -(self.forces(q + e, qd, eta, kin)[0] - self.forces(q - e, qd, eta, kin)[0]) / (2 * h)
+        return K
+
+    def advance(self, dt_macro: float, top_force=(0.0, 0.0), sea: SeaAtHull | None = None) -> StepCompliance:
+        """Advance by ``dt_macro`` [s]; the hull's force on the tendon top (fx, fy) [N] is held.
+
+        With ``hinge="fixed"`` the force is ignored and the hinge reaction is
+        computed instead (``self.reaction``, as a force on the tendon).
+        Returns the step compliance of the hinge (zero when fixed).
+        """
+        p = self.props
+        sea = sea if sea is not None else SeaAtHull(n_strips=p.n_strips)
+        free = np.array([0, 1, 2]) if self.hinge == "free" else np.array([2])
+        f = np.array([float(top_force[0]), float(top_force[1])]) if self.hinge == "free" else np.zeros(2)
+        Qh = np.array([-f[0], -f[1], 0.0])
+        B = np.array([[-1.0, 0.0], [0.0, -1.0], [0.0, 0.0]])
+        alpha = p.hht_alpha
+        beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+        n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
+        dt = dt_macro / n_sub
+        q, qd = self.q.copy(), self.qd.copy()
+        eta0, kin0 = sea.at(0.0)
+        Q0, dQ0, hs0, _ = self.forces(q, qd, eta0, kin0)
+        check_submergence(p, hs0, q[2], self.t)
+        Mm = self.mass_matrix(q, hs0.submerged_length)
+        K = self._stiffness(q, qd, eta0, kin0)
+        # consistent start acceleration for this step's force
+        a = np.zeros(3)
+        a[free] = np.linalg.solve(Mm[np.ix_(free, free)], (Q0 + Qh)[free])
+        sq = np.zeros((3, 2))
+        sp = np.zeros((3, 2))
+        sa = np.zeros((3, 2))
+        if self.hinge == "free":
+            sa = np.linalg.solve(Mm, B)
+        Qn = Q0 + Qh
+        for k in range(n_sub):
+            tau = (k + 1) * dt
+            eta1, kin1 = sea.at(tau)
+            qh = q + dt * qd + dt * dt * (0.5 - beta) * a
+            qdh = qd + dt * (1 - gamma) * a
+            a1 = a.copy()
+            for _ in range(self.max_newton):
+                q1 = qh + beta * dt * dt * a1
+                qd1 = qdh + gamma * dt * a1
+                Q1, dQ1, hs1, _ = self.forces(q1, qd1, eta1, kin1)
+                M1 = self.mass_matrix(q1, hs1.submerged_length)
+                R = M1 @ a1 - (1 + alpha) * (Q1 + Qh) + alpha * Qn
+                J = M1 + (1 + alpha) * (beta * dt * dt * K - gamma * dt * dQ1)
+                da = np.zeros(3)
+                da[free] = np.linalg.solve(J[np.ix_(free, free)], -R[free])
+                a1 = a1 + da
+                if np.max(np.abs(da)) <= self.newton_tol * (np.max(np.abs(a1)) + 1e-12):
+                    break
+            q1 = qh + beta * dt * dt * a1
+            qd1 = qdh + gamma * dt * a1
+            if self.hinge == "free":
+                C = -dQ1
+                sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
+                sph = sp + dt * (1 - gamma) * sa
+                rhs = B - (1 + alpha) * (K @ sqh + C @ sph) + alpha * (K @ sq + C @ sp)
+                sa = np.linalg.solve(J, rhs)
+                sq = sqh + beta * dt * dt * sa
+                sp = sph + gamma * dt * sa
+            Qn = (self.forces(q1, qd1, eta1, kin1)[0] + Qh)
+            q, qd, a = q1, qd1, a1
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            raise ModelAssumptionError("hull state is no longer finite", time=self.t + dt_macro, where="hull")
+        hs = hydrostatics(p, q[0], q[2], sea.at(dt_macro)[0])
+        check_submergence(p, hs, q[2], self.t + dt_macro)
+        self.q, self.qd, self.qdd = q, qd, a
+        self.t += dt_macro
+        if self.hinge == "fixed":
+            Qend = Qn - Qh
+            Mend = self.mass_matrix(q, hs.submerged_length)
+            # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
+            Rh = Mend @ a - Qend
+            self.reaction = np.array([-Rh[0], -Rh[1]])
+            self.top_force = self.reaction.copy()
+        else:
+            self.top_force = f
+        return StepCompliance(position=sq[:2].copy(), velocity=sp[:2].copy())
+
+    def tension_demand(self, eta: float = 0.0, kin: StripKinematics | None = None) -> float:
+        """Vertical force [N] the hull would pull the tendon up with if its hinge stood still:
+        Fb - M g + F_fl,x + M a cos(phi) phi'^2 + (M a sin phi) phi'' (paper eq. 30 with Lx'' = 0)."""
+        p = self.props
+        kin = kin if kin is not None else StripKinematics.still(p.n_strips)
+        Q, _, _, _ = self.forces(self.q, self.qd, eta, kin)
+        return float(Q[0] + p.mass * p.cm_height * math.sin(self.q[2]) * self.qdd[2])

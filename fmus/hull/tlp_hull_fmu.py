@@ -1,0 +1,178 @@
+"""FMU adapter of the rigid hull (``fmus.hull.pitch_dynamics.RigidHull``).
+
+Interface (shared names with the tendon FMUs): the input ``hinge_fx``,
+``hinge_fy`` is the force of the hull on the tendon top, the same value a
+master gives the tendon; the hull feels its opposite. Outputs: the hinge
+position and velocity at the step's end with the step compliance, pitch,
+centre of mass, buoyancy, fluid loads, the tension demand, and the strip
+positions (to feed the wave field's stations).
+"""
+# No "from __future__" here: pythonfmu prepends an import when it rewrites __init__ defaults.
+import pickle
+
+import numpy as np
+from pythonfmu import Fmi2Causality
+from pythonfmu.enums import Fmi2Status
+
+from fmus.common.checks import ModelAssumptionError, check_choice
+from fmus.common.fmi_adapter import TlpSlave
+from fmus.hull.column_loads import StripKinematics, column_loads
+from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.hydrostatics import check_submergence
+from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
+from fmus.hull.properties import HullProperties
+
+_COMPLIANCE = [(f"d{a}_df{b}", i, j, u) for i, a, u in ((0, "x", "m/N"), (1, "y", "m/N")) for j, b in enumerate("xy")]
+_COMPLIANCE_V = [(f"dv{a}_df{b}", i, j, "m/(N.s)") for i, a in ((0, "x"), (1, "y")) for j, b in enumerate("xy")]
+
+
+class TlpHull(TlpSlave):
+    description = ("Rigid cylindrical TLP hull pinned at its bottom end to the tendon (Adrezin & Benaroya 1999): "
+                   "pitch about the accelerating hinge, buoyancy of the tilted cylinder with variable "
+                   "submergence and the paper's volume factor, Morison loads on strips of the column.")
+    author = "tlp-cosim developers"
+    version = "0.1.0"
+
+    def __init__(self, n_strips: int = 10, **kwargs):
+        super().__init__(**kwargs)
+        self.n_strips = int(n_strips)
+        C = Fmi2Causality
+        d = HullProperties()
+        for name, unit, what in (("length", "m", "Hull length LH"), ("outer_diameter", "m", "Outer diameter DH"),
+                                 ("inner_diameter", "m", "Inner diameter (not used by the dynamics)"),
+                                 ("mass", "kg", "Hull mass M"),
+                                 ("inertia_cm", "kg.m2", "Pitch moment of inertia about the centre of mass"),
+                                 ("cm_height", "m", "Centre of mass above the hinge along the axis"),
+                                 ("volume_factor", "", "Factor on the submerged volume (paper: 0.25)"),
+                                 ("water_depth", "m", "Mean water level above the sea floor"),
+                                 ("water_density", "kg/m3", "Water density"), ("g", "m/s2", "Gravity"),
+                                 ("CD", "", "Morison drag coefficient of the column"),
+                                 ("CM", "", "Morison inertia coefficient of the column"),
+                                 ("CA_body", "", "Lateral added-mass coefficient on the hull's own acceleration"),
+                                 ("max_pitch", "rad", "Largest |pitch| accepted"),
+                                 ("max_substep", "s", "Largest internal time step"),
+                                 ("hht_alpha", "", "HHT-alpha of the integrator, in [-1/3, 0]")):
+            self.parameter(name, getattr(d, name), unit, what)
+        self.parameter("initial_hinge_height", 470.0, "m", "Initial hinge height above the sea floor")
+        self.parameter("initial_surge", 0.0, "m", "Initial hinge surge")
+        self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
+        self.parameter("initial_pitch_mode", "equilibrium", "",
+                       "equilibrium: the stable static pitch about the initial hinge; given: initial_pitch", str)
+        self.parameter("hinge_mode", "free", "",
+                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
+        self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
+        self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
+        self.scalar("eta", C.input, 0.0, "m", "Surface elevation at the hull")
+        self.scalar("eta_rate", C.input, 0.0, "m/s", "Rate of the surface elevation at the hull")
+        n = self.n_strips
+        for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
+                                        ("w", "_w", "m/s", "Vertical fluid velocity"),
+                                        ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
+                                        ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
+            self.array("strip", field, attr, C.input, unit, what, np.zeros(n))
+        for name, unit, what in (("hinge_x", "m", "Hinge height above the sea floor"),
+                                 ("hinge_y", "m", "Hinge surge"),
+                                 ("hinge_vx", "m/s", "Hinge vertical velocity"),
+                                 ("hinge_vy", "m/s", "Hinge lateral velocity"),
+                                 ("pitch", "rad", "Pitch from the vertical, positive leaning toward +y"),
+                                 ("pitch_rate", "rad/s", "Pitch rate"),
+                                 ("cm_x", "m", "Height of the centre of mass"),
+                                 ("cm_y", "m", "Surge of the centre of mass"),
+                                 ("buoyancy", "N", "Buoyancy rho g V_HS"),
+                                 ("submerged_length", "m", "Submerged length along the axis L_HS"),
+                                 ("tension_demand", "N", "Vertical force on the tendon if the hinge stood still"),
+                                 ("fluid_fx", "N", "Vertical Morison force on the column"),
+                                 ("fluid_fy", "N", "Horizontal Morison force on the column"),
+                                 ("fluid_moment", "N.m", "Morison moment about the hinge"),
+                                 ("reaction_fx", "N", "With a fixed hinge: vertical force on the tendon top"),
+                                 ("reaction_fy", "N", "With a fixed hinge: lateral force on the tendon top"),
+                                 ("kinetic_energy", "J", "Kinetic energy of the hull")):
+            self.scalar(name, C.output, 0.0, unit, what)
+        self.hinge_x = 470.0
+        for name, i, j, unit in _COMPLIANCE + _COMPLIANCE_V:
+            self.scalar(name, C.output, 0.0, unit, f"Step compliance of the hinge state, row {i}, column {j}")
+        self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))
+        self.array("strip", "y", "_strip_y", C.output, "m", "Surge of the strip centre", np.zeros(n))
+        self.model = None
+
+    def _props(self) -> HullProperties:
+        names = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
+                 "water_depth", "water_density", "g", "CD", "CM", "CA_body", "max_pitch", "max_substep",
+                 "hht_alpha")
+        return HullProperties(n_strips=self.n_strips, **{k: getattr(self, k) for k in names})
+
+    def _sea(self):
+        return SeaAtHull(self.eta, self.eta_rate, StripKinematics(self._u, self._w, self._du, self._dw))
+
+    def _publish(self, compliance=None):
+        m = self.model
+        self.hinge_x, self.hinge_y, self.pitch = map(float, m.q)
+        self.hinge_vx, self.hinge_vy, self.pitch_rate = map(float, m.qd)
+        self.cm_x, self.cm_y = map(float, m.centre_of_mass())
+        kin = StripKinematics(self._u, self._w, self._du, self._dw)
+        hs = m.hydrostatics(self.eta)
+        self.buoyancy, self.submerged_length = hs.buoyancy, hs.submerged_length
+        Qf, _ = column_loads(m.props, m.q, m.qd, hs.submerged_length, kin)
+        self.fluid_fx, self.fluid_fy, self.fluid_moment = float(Qf[0]), float(Qf[1]), float(Qf[2])
+        self.tension_demand = m.tension_demand(self.eta, kin)
+        self.reaction_fx, self.reaction_fy = map(float, m.reaction)
+        self.kinetic_energy = m.kinetic_energy()
+        self._strip_x, self._strip_y = (np.asarray(a, dtype=float) for a in m.strip_positions(self.eta))
+        if compliance is not None:
+            for name, i, j, _ in _COMPLIANCE:
+                setattr(self, name, float(compliance.position[i, j]))
+            for name, i, j, _ in _COMPLIANCE_V:
+                setattr(self, name, float(compliance.velocity[i, j]))
+
+    def exit_initialization_mode(self):
+        try:
+            props = self._props()
+            mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
+            check_choice("hinge_mode", self.hinge_mode, ("free", "fixed"))
+            pitch = self.initial_pitch
+            if mode == "equilibrium":
+                pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
+            self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch, self.hinge_mode)
+            check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
+            self._publish()
+        except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
+            self.fail(exc, "initialisation")
+
+    def do_step(self, current_time, step_size):
+        saved = self.model.get_state()
+        try:
+            self.model.t = current_time
+            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea())
+        except ModelAssumptionError as exc:
+            self.model.restore(saved)
+            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
+            return False
+        except Exception as exc:  # noqa: BLE001
+            self.fail(exc, f"step at t = {current_time:g} s")
+        # the sea at the step's end is the master's next input; publish with what we have
+        self._publish(c)
+        return True
+
+    def _get_fmu_state(self):
+        names = [n for n, *_ in _COMPLIANCE + _COMPLIANCE_V]
+        return {"model": self.model.get_state() if self.model is not None else None,
+                "inputs": (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, self._u.copy(), self._w.copy(),
+                           self._du.copy(), self._dw.copy()),
+                "compliance": {n: getattr(self, n) for n in names}}
+
+    def _set_fmu_state(self, state):
+        self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, u, w, du, dw = state["inputs"]
+        self._u, self._w, self._du, self._dw = (np.array(a) for a in (u, w, du, dw))
+        if state["model"] is not None:
+            self.model.restore(state["model"])
+            self._publish()
+        for n, v in state["compliance"].items():
+            setattr(self, n, v)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return pickle.dumps(state, protocol=4)
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes):
+        return pickle.loads(data)

@@ -1,0 +1,109 @@
+"""The hull FMU through fmpy: validation, equilibrium start, same numbers as the physics, rollback, errors."""
+import math
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from fmus.hull.column_loads import StripKinematics
+from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
+from fmus.hull.properties import HullProperties
+from orchestrator.slave import FmuError, Slave
+
+CASE2 = dict(mass=4.53e6, inertia_cm=1.71e6)
+
+
+def strip_names(n, field):
+    return [f"strip[{k}].{field}" for k in range(1, n + 1)]
+
+
+def test_validate_and_units(built_fmus):
+    assert validate_fmu(str(built_fmus["hull"])) == []
+    with Slave(built_fmus["hull"], "hull") as s:
+        assert s.variables["pitch"].unit == "rad"
+        assert s.variables["inertia_cm"].unit == "kg.m2"
+        assert s.variables["hinge_fx"].causality == "input"
+
+
+def test_case2_starts_at_its_tilted_equilibrium(built_fmus):
+    with Slave(built_fmus["hull"], "hull") as s:
+        s.initialize(0.0, dict(CASE2, hinge_mode="fixed"))
+        out = s.get(["pitch", "tension_demand", "buoyancy"])
+        e = stable_equilibrium(HullProperties(**CASE2), 470.0)
+        assert out["pitch"] == pytest.approx(e.pitch, abs=1e-12)
+        assert out["tension_demand"] == pytest.approx(e.tension, rel=1e-9)
+        # held at its equilibrium in still water, it stays there
+        for k in range(20):
+            s.do_step(k * 0.05, 0.05)
+        assert s.get(["pitch"])["pitch"] == pytest.approx(e.pitch, abs=1e-9)
+
+
+def drive(s, n, steps, h=0.05):
+    vin = s.vrs(["eta", "eta_rate"] + strip_names(n, "u") + strip_names(n, "du"))
+    vout = s.vrs(["hinge_x", "hinge_y", "pitch", "pitch_rate", "reaction_fx", "reaction_fy", "dy_dfy"])
+    rows = []
+    for k in range(steps):
+        t = k * h
+        u = 0.5 * math.cos(0.6 * t)
+        du = -0.3 * math.sin(0.6 * t)
+        s.set_real(vin, [0.8 * math.cos(0.6 * t), -0.48 * math.sin(0.6 * t)] + [u] * n + [du] * n)
+        s.do_step(t, h)
+        rows.append(s.get_real(vout))
+    return np.array(rows)
+
+
+def test_fmu_matches_physics_with_fixed_hinge(built_fmus, build_config):
+    n = build_config.hull_strips
+    with Slave(built_fmus["hull"], "hull") as s:
+        s.initialize(0.0, dict(hinge_mode="fixed", initial_pitch_mode="given", initial_pitch=0.01))
+        rows = drive(s, n, 40)
+    ref = RigidHull(HullProperties(n_strips=n), 470.0, 0.0, 0.01, hinge="fixed")
+    for k in range(40):
+        t = k * 0.05
+        sea = SeaAtHull(0.8 * math.cos(0.6 * t), -0.48 * math.sin(0.6 * t),
+                        StripKinematics(np.full(n, 0.5 * math.cos(0.6 * t)), np.zeros(n),
+                                        np.full(n, -0.3 * math.sin(0.6 * t)), np.zeros(n)))
+        ref.advance(0.05, sea=sea)
+    assert rows[-1][2] == pytest.approx(ref.q[2], abs=1e-14)
+    assert rows[-1][5] == pytest.approx(ref.reaction[1], rel=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["fixed", "free"])
+def test_state_saved_stepped_restored_stepped_is_identical(built_fmus, build_config, mode):
+    n = build_config.hull_strips
+    with Slave(built_fmus["hull"], "hull") as s:
+        # Case 2: heavy enough to move as a free body for a few steps under a held hinge force
+        s.initialize(0.0, dict(CASE2, hinge_mode=mode))
+        s.set(dict(hinge_fx=s.get(["tension_demand"])["tension_demand"]))
+        drive(s, n, 5)
+        st = s.get_state()
+        first = drive(s, n, 10)
+        s.set_state(st)
+        again = drive(s, n, 10)
+        assert np.array_equal(first, again)
+        # and once more through serialisation
+        s.free_state(st)
+
+
+def test_broken_assumption_discards_with_message(built_fmus):
+    with Slave(built_fmus["hull"], "hull") as s:
+        s.initialize(0.0, dict(hinge_mode="fixed"))
+        s.do_step(0.0, 0.05)
+        s.set(dict(eta=25.0))  # a 25 m crest floods the hull top (20 m freeboard)
+        with pytest.raises(FmuError) as err:
+            s.do_step(0.05, 0.05)
+        assert err.value.status == "DISCARD"
+        assert "hull top under water" in str(err.value) and "t = 0.05 s" in str(err.value)
+
+
+@pytest.mark.parametrize("params,name", [(dict(volume_factor=-1.0), "volume_factor"),
+                                         (dict(mass=0.0), "mass"),
+                                         (dict(initial_pitch_mode="tilted"), "initial_pitch_mode")])
+def test_bad_parameters_refused(built_fmus, params, name):
+    s = Slave(built_fmus["hull"], "hull_bad")
+    try:
+        with pytest.raises(FmuError, match=f"parameter {name} = "):
+            s.initialize(0.0, params)
+    finally:
+        s.close()
