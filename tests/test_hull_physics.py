@@ -152,7 +152,7 @@ def test_morison_uniform_steady_current_on_upright_column():
 
 
 def test_morison_uniform_oscillating_flow():
-    p = HullProperties(n_strips=10)
+    p = HullProperties(n_strips=10, inertia_volume_scaling=False)
     U, w = 2.0, 0.7
     L = 30.0
     for t in np.linspace(0, 10, 17):
@@ -161,6 +161,15 @@ def test_morison_uniform_oscillating_flow():
         Q, _ = column_loads(p, np.array([470.0, 0.0, 0.0]), np.zeros(3), L, kin)
         exact = (0.5 * 1025 * 1.0 * 30.0 * abs(u) * u + 2.0 * 1025 * math.pi * 15.0**2 * du) * L
         assert Q[1] == pytest.approx(exact, rel=1e-13, abs=1e-6)
+
+
+def test_volume_factor_scales_the_inertia_force_by_default():
+    kin = StripKinematics(np.zeros(10), np.zeros(10), np.full(10, 0.4), np.zeros(10))
+    q = np.array([470.0, 0.0, 0.0])
+    scaled, _ = column_loads(HullProperties(), q, np.zeros(3), 30.0, kin)
+    full, _ = column_loads(HullProperties(inertia_volume_scaling=False), q, np.zeros(3), 30.0, kin)
+    assert scaled[1] == pytest.approx(0.25 * full[1], rel=1e-14)
+    assert full[1] == pytest.approx(2.0 * 1025 * math.pi * 15.0**2 * 0.4 * 30.0, rel=1e-14)
 
 
 def test_tilted_column_load_is_normal_to_axis():

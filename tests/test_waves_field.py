@@ -172,3 +172,19 @@ def test_calm_sea_is_zero():
     wf = WaveField(None)
     assert wf.elevation(0.0, 3.0) == 0.0
     assert wf.kinematics(np.array([10.0, 400.0]), 0.0, 3.0).u.tolist() == [0.0, 0.0]
+
+
+def test_ramp_switches_the_sea_on_smoothly_and_consistently():
+    wf = WaveField(PiersonMoskowitz(9.0), ramp_time=20.0, stretching="none")
+    full = WaveField(PiersonMoskowitz(9.0), stretching="none")
+    t = np.linspace(0.0, 30.0, 301)
+    r, _ = wf.ramp(t)
+    np.testing.assert_allclose(wf.elevation(0.0, t), r * full.elevation(0.0, t), rtol=1e-13, atol=1e-14)
+    assert wf.elevation(0.0, 0.0) == 0.0 and np.all(r[t >= 20] == 1.0)
+    # rates are the time derivatives of the ramped signals
+    h = 1e-5
+    for tt in (3.0, 11.0, 25.0):
+        deta = (wf.elevation(0.0, tt + h) - wf.elevation(0.0, tt - h)) / (2 * h)
+        assert float(wf.elevation_rate(0.0, tt)) == pytest.approx(float(deta), abs=1e-7)
+        k1, k2, k0 = wf.kinematics(200.0, 0.0, tt - h), wf.kinematics(200.0, 0.0, tt + h), wf.kinematics(200.0, 0.0, tt)
+        assert float(k0.du) == pytest.approx(float((k2.u - k1.u) / (2 * h)), abs=1e-7)

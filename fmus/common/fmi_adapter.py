@@ -16,7 +16,7 @@ from __future__ import annotations
 import traceback
 
 import numpy as np
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 from xml.etree.ElementTree import Element, SubElement
 
@@ -69,9 +69,12 @@ class TlpSlave(Fmi2Slave):
             self._units[name] = unit
 
     def parameter(self, name, value, unit, description, kind=float):
-        """A fixed parameter stored as attribute ``name``; kind float, int or str."""
+        """A fixed parameter stored as attribute ``name``; kind float, int, bool or str."""
         setattr(self, name, value)
-        if kind is float:
+        if kind is bool:
+            self.register_variable(Boolean(name, causality=Fmi2Causality.parameter,
+                                           variability=Fmi2Variability.fixed, description=description))
+        elif kind is float:
             self._register_real(name, Fmi2Causality.parameter, unit, description)
         elif kind is int:
             self.register_variable(Integer(name, causality=Fmi2Causality.parameter,

@@ -12,29 +12,18 @@ Y, pitch phi): the force components and the moment about the hinge.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from fmus.common.morison import morison_normal
 from fmus.hull.properties import HullProperties
+from fmus.tendon.interface import NodeKinematics
 
 __all__ = ["StripKinematics", "strip_stations", "column_loads"]
 
 
-@dataclass
-class StripKinematics:
-    """Fluid velocity [m/s] and acceleration [m/s2] at the strip centres: u, du horizontal, w, dw vertical."""
-
-    u: np.ndarray
-    w: np.ndarray
-    du: np.ndarray
-    dw: np.ndarray
-
-    @classmethod
-    def still(cls, n: int) -> "StripKinematics":
-        z = np.zeros(n)
-        return cls(z, z.copy(), z.copy(), z.copy())
+class StripKinematics(NodeKinematics):
+    """Fluid velocity [m/s] and acceleration [m/s2] at the strip centres: u, du horizontal, w, dw vertical
+    (the same record as the tendon's nodes, with the same optional rates)."""
 
 
 def strip_stations(n: int, submerged_length: float):
@@ -68,7 +57,8 @@ def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: Strip
     un = -s * kin.w + c * kin.u
     an = -s * kin.dw + c * kin.du
     zero = np.zeros(n)
-    f, dfdv = morison_normal(un, zero, an, zero, v_body, 0.0, p.outer_diameter, p.water_density, p.CD, p.CM)
+    cm = p.CM * (p.volume_factor if p.inertia_volume_scaling else 1.0)
+    f, dfdv = morison_normal(un, zero, an, zero, v_body, 0.0, p.outer_diameter, p.water_density, p.CD, cm)
     F = f * dz
     Q = np.array([-s * F.sum(), c * F.sum(), float(F @ zeta)])
     nvec = np.stack([np.full(n, -s), np.full(n, c), zeta])       # (3, n)

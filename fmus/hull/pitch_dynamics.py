@@ -58,9 +58,7 @@ class SeaAtHull:
 
     def at(self, tau: float):
         """Elevation and strip kinematics tau [s] after the step's start (velocities extrapolated)."""
-        s = self.strips
-        return (self.eta + self.eta_rate * tau,
-                StripKinematics(s.u + s.du * tau, s.w + s.dw * tau, s.du, s.dw))
+        return self.eta + self.eta_rate * tau, StripKinematics(*self.strips.at(tau))
 
 
 class RigidHull:

@@ -27,6 +27,8 @@ class HullProperties:
     CD, CM : Morison drag and inertia coefficients on the column [-] (1.0, 2.0)
     CA_body : lateral added-mass coefficient on the hull's own acceleration [-]
         (default 0: see docs/model-decisions.md)
+    inertia_volume_scaling : apply volume_factor to the Morison inertia force too (True, default): the
+        Froude-Krylov and added-mass forces go with the displaced volume that the factor reduces
     n_strips : Morison strips from the hinge to the free surface (10)
     max_pitch : largest |pitch| accepted [rad] (pi/4)
     max_substep : largest internal time step [s] (0.01)
@@ -46,6 +48,7 @@ class HullProperties:
     CD: float = 1.0
     CM: float = 2.0
     CA_body: float = 0.0
+    inertia_volume_scaling: bool = True
     n_strips: int = 10
     max_pitch: float = math.pi / 4
     max_substep: float = 0.01

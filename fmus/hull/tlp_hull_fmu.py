@@ -53,6 +53,8 @@ class TlpHull(TlpSlave):
                                  ("max_substep", "s", "Largest internal time step"),
                                  ("hht_alpha", "", "HHT-alpha of the integrator, in [-1/3, 0]")):
             self.parameter(name, getattr(d, name), unit, what)
+        self.parameter("inertia_volume_scaling", d.inertia_volume_scaling, "",
+                       "Apply volume_factor to the Morison inertia force too", bool)
         self.parameter("initial_hinge_height", 470.0, "m", "Initial hinge height above the sea floor")
         self.parameter("initial_surge", 0.0, "m", "Initial hinge surge")
         self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
@@ -98,8 +100,10 @@ class TlpHull(TlpSlave):
     def _props(self) -> HullProperties:
         names = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
                  "water_depth", "water_density", "g", "CD", "CM", "CA_body", "max_pitch", "max_substep",
-                 "hht_alpha")
-        return HullProperties(n_strips=self.n_strips, **{k: getattr(self, k) for k in names})
+                 "hht_alpha", "inertia_volume_scaling")
+        values = {k: getattr(self, k) for k in names}
+        values["inertia_volume_scaling"] = bool(values["inertia_volume_scaling"])
+        return HullProperties(n_strips=self.n_strips, **values)
 
     def _sea(self):
         return SeaAtHull(self.eta, self.eta_rate, StripKinematics(self._u, self._w, self._du, self._dw))

@@ -37,7 +37,8 @@ the step compliance needed by the interface-Jacobian coupling, for free.
 
 Over a macro step the top force is held, and the fluid kinematics are
 extrapolated from their start values with their time derivatives
-(u(t) = u_n + du_n (t - t_n)), which is second order in the velocity.
+(u(t) = u_n + du_n (t - t_n) [+ ddu_n (t - t_n)^2 / 2 when the rate of the
+acceleration is given], see ``NodeKinematics.at``).
 """
 from __future__ import annotations
 
@@ -243,10 +244,8 @@ class BeamTendon:
     # ------------------------------------------------------------------ dynamics
     def _fluid(self, kin, tau, v_t, slope):
         p = self.props
-        u = kin.u + kin.du * tau
-        w = kin.w + kin.dw * tau
-        f, dfdv = morison_normal(u, w, kin.du, kin.dw, v_t, slope, p.outer_diameter,
-                                 p.water_density, p.CD, p.CM)
+        u, w, du, dw = kin.at(tau)
+        f, dfdv = morison_normal(u, w, du, dw, v_t, slope, p.outer_diameter, p.water_density, p.CD, p.CM)
         return f * self.load_length, dfdv * self.load_length
 
     def check_tension(self, top_tension: float):

@@ -33,14 +33,29 @@ class StepCompliance:
 
 @dataclass
 class NodeKinematics:
-    """Fluid velocity [m/s] and acceleration [m/s2] at the tendon nodes (anchor excluded)."""
+    """Fluid velocity [m/s] and acceleration [m/s2] at the tendon nodes (anchor excluded).
+
+    ``ddu``, ``ddw`` [m/s3], optional, are the rates of the accelerations: with
+    them a macro step extrapolates the kinematics to second order,
+    u(tau) = u + du tau + ddu tau^2 / 2, du(tau) = du + ddu tau.
+    """
 
     u: np.ndarray
     w: np.ndarray
     du: np.ndarray
     dw: np.ndarray
+    ddu: np.ndarray | None = None
+    ddw: np.ndarray | None = None
 
     @classmethod
     def still(cls, n: int) -> "NodeKinematics":
         z = np.zeros(n)
         return cls(z, z.copy(), z.copy(), z.copy())
+
+    def at(self, tau: float):
+        """(u, w, du, dw) extrapolated tau [s] past the instant they describe."""
+        if self.ddu is None:
+            return self.u + self.du * tau, self.w + self.dw * tau, self.du, self.dw
+        h = 0.5 * tau * tau
+        return (self.u + self.du * tau + self.ddu * h, self.w + self.dw * tau + self.ddw * h,
+                self.du + self.ddu * tau, self.dw + self.ddw * tau)

@@ -44,6 +44,7 @@ class TlpWaves(TlpSlave):
         self.parameter("seed", 1, "", "Seed of the random phases (PCG64 raw stream)", int)
         self.parameter("stretching", "wheeler", "", "Kinematics above the MWL: wheeler, none or vertical", str)
         self.parameter("frequency_rule", "median", "", "Band frequency: median (energy) or upper (paper)", str)
+        self.parameter("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)")
         n = self.n_stations
         self.array("station", "x", "_x", C.input, "m", "Height above the sea floor",
                    500.0 * (np.arange(n) + 0.5) / n)
@@ -62,7 +63,7 @@ class TlpWaves(TlpSlave):
                                                              self.gamma, self.g)
         return WaveField(spectrum, n_components=self.n_components, omega_max=self.omega_max,
                          depth=self.depth, seed=self.seed, frequency_rule=self.frequency_rule,
-                         stretching=self.stretching, g=self.g)
+                         stretching=self.stretching, g=self.g, ramp_time=self.ramp_time)
 
     def _update(self, t: float):
         kin = self._field.kinematics(self._x, self._y, t)

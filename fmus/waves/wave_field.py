@@ -106,12 +106,18 @@ class WaveField:
         Gravitational acceleration [m/s^2].
     phases : array, optional
         Phases [rad] to use instead of those of ``seed``.
+    ramp_time : float
+        The sea is switched on over this time [s] with a half-cosine ramp
+        r(t) = (1 - cos(pi t / ramp_time)) / 2, applied to the elevation and
+        the kinematics (with the ramp's own rate in the derivatives), so that
+        a run does not start with a jump. Default 0 (no ramp).
     """
 
     def __init__(self, spectrum, n_components: int = 200, omega_max: float = 2 * math.pi,
                  depth: float = 500.0, seed: int = 1, frequency_rule: str = "median",
-                 stretching: str = "wheeler", g: float = GRAVITY, phases=None):
+                 stretching: str = "wheeler", g: float = GRAVITY, phases=None, ramp_time: float = 0.0):
         self.spectrum = spectrum
+        self.ramp_time = check_range("ramp_time", ramp_time, 0.0, unit="s")
         self.n_components = check_int("n_components", n_components, 1)
         self.depth = check_range("depth", depth, 0.0, lo_open=True, unit="m")
         self.g = check_range("g", g, 0.0, lo_open=True, unit="m/s2")
@@ -152,6 +158,7 @@ class WaveField:
         self.k = wave_number(self.omega, self.depth, self.g)
         # cosh(kx)/sinh(kd) = [e^{k(x-d)} + e^{-k(x+d)}] / [1 - e^{-2kd}]: no overflow in deep water
         self._inv = 1.0 / -np.expm1(-2.0 * self.k * self.depth)
+        self._shallow = self.k * self.depth <= 40.0
 
     @classmethod
     def from_components(cls, omega, amplitude, phase, depth: float = 500.0,
@@ -167,6 +174,17 @@ class WaveField:
         wf.m0 = float(np.sum(wf.amplitude**2) / 2)
         return wf
 
+    # ------------------------------------------------------------------ ramp
+    def ramp(self, t):
+        """Ramp factor r(t) [-] and its rate [1/s] (1 and 0 after ramp_time)."""
+        t = np.asarray(t, dtype=float)
+        if self.ramp_time <= 0:
+            return np.ones_like(t), np.zeros_like(t)
+        x = np.clip(t / self.ramp_time, 0.0, 1.0)
+        r = 0.5 * (1 - np.cos(np.pi * x))
+        dr = np.where((t > 0) & (t < self.ramp_time), 0.5 * np.pi / self.ramp_time * np.sin(np.pi * x), 0.0)
+        return r, dr
+
     # ------------------------------------------------------------------ elevation
     def _theta(self, y, t):
         return self.k * y[..., None] - self.omega * t[..., None] + self.phase
@@ -179,21 +197,41 @@ class WaveField:
         out = np.empty(yf.size)
         for i in range(0, yf.size, chunk):
             out[i:i + chunk] = np.cos(self._theta(yf[i:i + chunk], tf[i:i + chunk])) @ self.amplitude
+        if self.ramp_time > 0:
+            out *= self.ramp(tf)[0]
         return out.reshape(shape)
 
     def elevation_rate(self, y, t):
         """d eta / dt [m/s] at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
         y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
-        return (np.sin(self._theta(y.ravel(), t.ravel())) @ (self.amplitude * self.omega)).reshape(y.shape)
+        th = self._theta(y.ravel(), t.ravel())
+        rate = np.sin(th) @ (self.amplitude * self.omega)
+        if self.ramp_time > 0:
+            r, dr = self.ramp(t.ravel())
+            rate = rate * r + (np.cos(th) @ self.amplitude) * dr
+        return rate.reshape(y.shape)
 
     # ------------------------------------------------------------------ kinematics
     def _depth_factors(self, x):
-        """cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d), shape x.shape + (N,)."""
-        kx = self.k * x[..., None]
+        """cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d), shape x.shape + (N,).
+
+        Written as [e^{k(x-d)} +- e^{-k(x+d)}] / [1 - e^{-2kd}]; the second
+        exponential is below e^{-40} of the first's surface value for
+        components with k d > 40 and is left out for them.
+        """
         kd = self.k * self.depth
-        e1 = np.exp(kx - kd)
-        e2 = np.exp(-kx - kd)
-        return (e1 + e2) * self._inv, (e1 - e2) * self._inv
+        e1 = np.exp(self.k * (x[..., None] - self.depth))
+        shallow = self._shallow
+        if shallow.all():
+            e2 = np.exp(-self.k * x[..., None] - kd)
+            return (e1 + e2) * self._inv, (e1 - e2) * self._inv
+        ch, sh = e1 * self._inv, e1 * self._inv
+        if shallow.any():
+            ks = self.k[shallow]
+            e2 = np.exp(-ks * x[..., None] - ks * self.depth) * self._inv[shallow]
+            ch[..., shallow] += e2
+            sh[..., shallow] -= e2
+        return ch, sh
 
     def kinematics(self, x, y, t) -> Kinematics:
         """Fluid velocity and local acceleration at heights ``x`` [m], positions ``y`` [m], times ``t`` [s].
@@ -202,6 +240,19 @@ class WaveField:
         above the water (as the stretching mode defines it) get zeros.
         """
         x, y, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, t)))
+        if x.ndim == 1 and x.size > 1 and np.all(t == t.flat[0]):
+            # One instant: stations at y = 0 (undisplaced) share one phase vector; do them apart.
+            at0 = y == 0.0
+            if at0.any() and not at0.all():
+                out = [np.empty(x.shape) for _ in range(4)]
+                for m in (at0, ~at0):
+                    k = self._kinematics(x[m], y[m], t[m])
+                    for o, v in zip(out, (k.u, k.w, k.du, k.dw)):
+                        o[m] = v
+                return Kinematics(*out)
+        return self._kinematics(x, y, t)
+
+    def _kinematics(self, x, y, t) -> Kinematics:
         if y.size and np.all(y == y.flat[0]) and np.all(t == t.flat[0]):
             # The usual case (stations at their undisplaced y, one instant): one phase vector serves all.
             theta = self._theta(y.flat[0:1], t.flat[0:1])[0]
@@ -214,6 +265,8 @@ class WaveField:
             wet = x <= d
         else:
             eta = c @ self.amplitude
+            if self.ramp_time > 0:
+                eta = eta * self.ramp(t)[0]
             wet = x <= d + eta
             x_eval = x * d / (d + eta) if self.stretching == "wheeler" else np.minimum(x, d)
         ch, sh = self._depth_factors(np.where(wet, x_eval, d))
@@ -224,4 +277,7 @@ class WaveField:
         du = np.sum(ch * (s * aw2), axis=-1)
         dw = -np.sum(sh * (c * aw2), axis=-1)
         z = np.where(wet, 1.0, 0.0)
+        if self.ramp_time > 0:
+            r, dr = self.ramp(t)
+            u, w, du, dw = u * r, w * r, du * r + u * dr, dw * r + w * dr
         return Kinematics(u * z, w * z, du * z, dw * z)

@@ -1,0 +1,140 @@
+"""Coupling algorithms for two bodies that meet at one joint (the hull and the tendon at the hinge).
+
+Contract. A *body* (:class:`Body`) takes the joint force ``lam`` (2 components,
+the force on the tendon top; the hull feels ``-lam``) held over a macro
+step, and reports its joint position ``x`` and velocity ``v`` at the step's
+end with the step compliances ``Cx = dx/dlam`` and ``Cv = dv/dlam`` (2 x 2).
+It can save and restore its state. A coupling algorithm
+(:class:`CouplingAlgorithm`) advances both bodies over one macro step and
+returns the force it used and its diagnostics. The same contract serves
+FMU-backed bodies (``orchestrator.bodies``) and in-process fakes (tests).
+
+Algorithms (``ALGORITHMS``, chosen by name):
+
+- ``ijcsa`` (default): interface-Jacobian force/force coupling with rollback
+  (Sicklinger et al. 2014; COUPLING.md): predict with the last force, form
+  the joint residual ``g = (v_A - v_B) + beta (x_A - x_B) / H`` and its
+  Jacobian from the compliances, correct the force, roll back and step
+  again; ``iterations`` > 1 repeats it as a Newton iteration. Stable for
+  any mass ratio.
+
+The explicit motion/force exchanges of COUPLING.md ("hull receives
+motion", "hull receives force") need bodies that take a motion instead of
+a force; they live in ``orchestrator.explicit``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Body", "StepReport", "CouplingAlgorithm", "Ijcsa", "ALGORITHMS", "make_algorithm"]
+
+
+class Body:
+    """What a coupling algorithm needs from one side of the joint."""
+
+    def save(self):
+        raise NotImplementedError
+
+    def restore(self, state):
+        raise NotImplementedError
+
+    def free(self, state):
+        pass
+
+    def step(self, t: float, h: float, lam: np.ndarray):
+        """Advance from t to t + h with the joint force held; return (x, v, Cx, Cv)."""
+        raise NotImplementedError
+
+
+@dataclass
+class StepReport:
+    force: np.ndarray            # joint force used for the step [N]
+    residual: float              # |g| after the step [m/s]
+    energy_residual: float       # (P_A + P_B) H: power into the joint over the step [J]
+    iterations: int
+    gap: np.ndarray = field(default_factory=lambda: np.zeros(2))  # x_A - x_B [m]
+
+
+class CouplingAlgorithm:
+    """Base class: ``step(t, h)`` advances bodies ``a`` (hull) and ``b`` (tendon) by one macro step.
+
+    Subclasses implement ``_step_impl``. The base keeps the last force and
+    the history the predictor may use.
+    """
+
+    name = "base"
+
+    def __init__(self, a: Body, b: Body, lam0, beta: float = 0.5, extrapolate: bool = True):
+        self.a, self.b = a, b
+        self.lam = np.array(lam0, dtype=float)
+        self.lam_prev = self.lam.copy()
+        self.beta = float(beta)
+        self.extrapolate = extrapolate
+        self.steps = 0
+
+    def predictor(self) -> np.ndarray:
+        if self.extrapolate and self.steps >= 2:
+            return 2 * self.lam - self.lam_prev
+        return self.lam.copy()
+
+    def step(self, t: float, h: float) -> StepReport:
+        rep = self._step_impl(t, h)
+        self.lam_prev, self.lam = self.lam, rep.force.copy()
+        self.steps += 1
+        return rep
+
+    def _step_impl(self, t: float, h: float) -> StepReport:
+        raise NotImplementedError
+
+    def _report(self, lam, xa, va, xb, vb, h, iterations):
+        g = (va - vb) + self.beta * (xa - xb) / h
+        # the hull feels -lam at va, the tendon lam at vb: net power into the joint
+        e = float(lam @ (vb - va)) * h
+        return StepReport(lam.copy(), float(np.linalg.norm(g)), e, iterations, xa - xb)
+
+
+class Ijcsa(CouplingAlgorithm):
+    """Interface-Jacobian force/force coupling with rollback (predictor plus ``iterations`` correctors)."""
+
+    name = "ijcsa"
+
+    def __init__(self, a, b, lam0, beta=0.5, iterations: int = 1, tol: float = 0.0, extrapolate=True):
+        super().__init__(a, b, lam0, beta, extrapolate)
+        self.iterations = int(iterations)
+        self.tol = float(tol)
+
+    def _step_impl(self, t, h):
+        sa, sb = self.a.save(), self.b.save()
+        try:
+            lam = self.predictor()
+            xa, va, Cxa, Cva = self.a.step(t, h, lam)
+            xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
+            done = 0
+            for k in range(self.iterations):
+                g = (va - vb) + self.beta * (xa - xb) / h
+                if self.tol > 0 and np.linalg.norm(g) <= self.tol:
+                    break
+                J = (Cva - Cvb) + self.beta / h * (Cxa - Cxb)
+                lam = lam - np.linalg.solve(J, g)
+                self.a.restore(sa)
+                self.b.restore(sb)
+                xa, va, Cxa, Cva = self.a.step(t, h, lam)
+                xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
+                done = k + 1
+        finally:
+            self.a.free(sa)
+            self.b.free(sb)
+        return self._report(lam, xa, va, xb, vb, h, done)
+
+
+ALGORITHMS = {cls.name: cls for cls in (Ijcsa,)}
+
+
+def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgorithm:
+    try:
+        cls = ALGORITHMS[name]
+    except KeyError:
+        raise ValueError(f"unknown coupling scheme {name!r}: choose one of {', '.join(ALGORITHMS)}") from None
+    return cls(a, b, lam0, **options)

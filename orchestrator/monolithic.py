@@ -1,0 +1,242 @@
+"""The monolithic reference: tendon and hull integrated as one system, from the same physics modules.
+
+The hinge is eliminated as in the paper: the hull's hinge sits on the
+tendon's top, ``X = Lx(v) = l - 1/2 v^T K_u v`` and ``Y = v_N``, so the
+unknowns are the tendon's node displacements v and the pitch phi, and
+with ``q = (X, Y, phi) = q(z)``, ``P = dq/dz`` the equations are
+
+    [M_t 0; 0 0] z'' + [K_f v - F_t; 0] + P^T (M_h (P z'' + P' z') - Q_h) = 0
+
+(Lagrange's equations with the constraint substituted). The hull's
+inertia thus enters the tendon's top boundary condition (its lateral mass
+at the top node, its vertical inertia through the setdown), the top
+tension is the hull's vertical reaction, and nothing is exchanged or held:
+this is the yardstick of the co-simulation. The hinge force is recovered
+as ``(Q_h - M_h q'')[:2]``.
+
+Integrated with Newmark's trapezoidal rule (or HHT-alpha) on a fixed step,
+Newton on the dense (N + 1) system; the wave kinematics are evaluated at
+every step at the nodes' and strips' positions at the step's start.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fmus.common.checks import ModelAssumptionError
+from fmus.hull.column_loads import StripKinematics, column_loads, strip_positions
+from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.hydrostatics import check_submergence, hydrostatics
+from fmus.hull.pitch_dynamics import RigidHull
+from fmus.hull.properties import HullProperties
+from fmus.tendon.beam import BeamTendon, _band_matvec
+from fmus.tendon.interface import NodeKinematics
+from fmus.tendon.properties import TendonProperties
+from fmus.waves.wave_field import WaveField, make_spectrum
+
+__all__ = ["MonolithicTLP"]
+
+
+class MonolithicTLP:
+    """Beam tendon plus pinned hull as one system of ODEs.
+
+    Parameters
+    ----------
+    tendon : TendonProperties; hull : HullProperties; waves : WaveField or None (calm)
+    forcing : "none" | "hull" | "all": which bodies the waves load (drag in still water always acts)
+    initial_offset : initial surge of the hinge [m] (static tendon shape, hull at its pitch equilibrium)
+    dt : time step [s]; alpha : HHT-alpha in [-1/3, 0] (0: trapezoidal)
+    displaced_kinematics : evaluate the waves at the displaced node and strip positions
+    """
+
+    def __init__(self, tendon: TendonProperties, hull: HullProperties, waves: WaveField | None,
+                 forcing: str = "all", initial_offset: float = 0.0, dt: float = 0.01, alpha: float = 0.0,
+                 displaced_kinematics: bool = True):
+        self.beam = BeamTendon(tendon)
+        self.hull = RigidHull(hull, tendon.length, 0.0, 0.0, hinge="free")
+        self.waves = waves
+        self.forcing = forcing
+        self.dt = float(dt)
+        self.alpha = float(alpha)
+        self.displaced = displaced_kinematics
+        N = self.beam.N
+        self.N = N
+        self.l = tendon.length
+        eq = stable_equilibrium(hull, tendon.length)
+        self.v = self.beam.static_shape(initial_offset, eq.tension) if initial_offset else np.zeros(N)
+        self.phi = eq.pitch
+        self.vd = np.zeros(N)
+        self.phid = 0.0
+        self.t = 0.0
+        self.top_force = np.array([eq.tension, 0.0])
+        self.za = np.zeros(N + 1)
+        self._sea_now = None
+        self._R0 = None
+        self._Ku_dense = self.beam.stiffness(1.0) - self.beam.stiffness(0.0)
+        self._Kf_dense = self.beam.stiffness(0.0)
+
+    # ------------------------------------------------------------------ kinematics of the hinge
+    def hull_coordinates(self, v, phi, vd=None, phid=0.0):
+        Ku_v = _band_matvec(self.beam._K_unit, v)
+        q = np.array([self.l - 0.5 * v @ Ku_v, v[-1], phi])
+        P = np.zeros((3, self.N + 1))
+        P[0, :self.N] = -Ku_v
+        P[1, self.N - 1] = 1.0
+        P[2, self.N] = 1.0
+        if vd is None:
+            return q, P
+        qd = P @ np.concatenate([vd, [phid]])
+        c = np.array([-(vd @ _band_matvec(self.beam._K_unit, vd)), 0.0, 0.0])
+        return q, P, qd, c
+
+    def sea(self, t, v, q):
+        """Node and strip kinematics at time t for the positions of (v, q)."""
+        N, ns = self.N, self.hull.props.n_strips
+        if self.waves is None or self.forcing == "none":
+            return NodeKinematics.still(N), StripKinematics.still(ns), 0.0
+        eta = float(self.waves.elevation(0.0, t))
+        hs = hydrostatics(self.hull.props, q[0], q[2], eta)
+        sx, sy = strip_positions(q, ns, hs.submerged_length)
+        if self.displaced:
+            self.beam.v = v
+            nx, ny = self.beam.node_heights(), v
+        else:
+            nx, ny = self.beam.s, np.zeros(N)
+        if self.forcing == "all":
+            k = self.waves.kinematics(np.concatenate([nx, sx]), np.concatenate([ny, sy]), t)
+            node = NodeKinematics(k.u[:N], k.w[:N], k.du[:N], k.dw[:N])
+            strip = StripKinematics(k.u[N:], k.w[N:], k.du[N:], k.dw[N:])
+        else:
+            k = self.waves.kinematics(sx, sy, t)
+            node = NodeKinematics.still(N)
+            strip = StripKinematics(k.u, k.w, k.du, k.dw)
+        return node, strip, eta
+
+    # ------------------------------------------------------------------ residual
+    def _residual(self, z, zd, zdd, node, strip, eta):
+        N = self.N
+        v, phi = z[:N], z[N]
+        vd, phid = zd[:N], zd[N]
+        q, P, qd, c = self.hull_coordinates(v, phi, vd, phid)
+        Mh = self.hull.mass_matrix(q, hydrostatics(self.hull.props, q[0], q[2], eta).submerged_length)
+        Qh, dQh, hs, _ = self.hull.forces(q, qd, eta, strip)
+        slope = self.beam.node_slopes(v)
+        Ft, dFt = self.beam._fluid(node, 0.0, vd, slope)
+        qdd = P @ zdd + c
+        hinge = Mh @ qdd - Qh
+        R = P.T @ hinge
+        R[:N] += self.beam.mass * zdd[:N] + _band_matvec(self.beam._K_fixed, v) - Ft
+        return R, (P, Mh, dQh, dFt, Qh, qdd, hs, q)
+
+    def _hull_stiffness(self, q, qd, eta, strip):
+        K = np.empty((3, 3))
+        for j, h in enumerate((1e-4, 1e-4, 1e-6)):
+            e = np.zeros(3)
+            e[j] = h
+            K[:, j] = -(self.hull.forces(q + e, qd, eta, strip)[0] - self.hull.forces(q - e, qd, eta, strip)[0]) / (2 * h)
+        return K
+
+    def step(self):
+        """Advance by one step dt."""
+        N, dt, alpha = self.N, self.dt, self.alpha
+        beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+        z = np.concatenate([self.v, [self.phi]])
+        zd = np.concatenate([self.vd, [self.phid]])
+        q0, _ = self.hull_coordinates(self.v, self.phi)
+        if self._sea_now is None:
+            self._sea_now = self.sea(self.t, self.v, q0)
+            self.za = self._solve_acc(z, zd, *self._sea_now)
+        node1, strip1, eta1 = self.sea(self.t + dt, self.v, q0)
+        R0 = self._R0 if alpha != 0.0 else None
+        zh = z + dt * zd + dt * dt * (0.5 - beta) * self.za
+        zdh = zd + dt * (1 - gamma) * self.za
+        a = self.za.copy()
+        Kh = None
+        for it in range(12):
+            z1 = zh + beta * dt * dt * a
+            zd1 = zdh + gamma * dt * a
+            R, (P, Mh, dQh, dFt, Qh, qdd, hs, q) = self._residual(z1, zd1, a, node1, strip1, eta1)
+            # HHT: (1 + alpha) of the forces at the new time, alpha of the old; the inertia in full
+            Rt = R if alpha == 0.0 else R - alpha * (R - self._inertia(a, P, Mh)) + alpha * (R0 - self._inertia_prev)
+            if Kh is None:
+                qd1 = P @ zd1
+                Kh = self._hull_stiffness(q, qd1, eta1, strip1)
+                fx = (Qh - Mh @ qdd)[0]
+                Kt = self._Kf_dense + fx * self._Ku_dense
+            J = P.T @ Mh @ P
+            J[:N, :N] += np.diag(self.beam.mass)
+            Keff = P.T @ Kh @ P
+            Keff[:N, :N] += Kt
+            Ceff = P.T @ (-dQh) @ P
+            Ceff[np.arange(N), np.arange(N)] -= dFt
+            J = J + (1 + alpha) * (beta * dt * dt * Keff + gamma * dt * Ceff)
+            da = np.linalg.solve(J, -Rt)
+            a = a + da
+            if np.max(np.abs(da)) <= 1e-10 * (np.max(np.abs(a)) + 1e-12):
+                break
+        z1 = zh + beta * dt * dt * a
+        zd1 = zdh + gamma * dt * a
+        R1, (P, Mh, _, _, Qh, qdd, hs, q) = self._residual(z1, zd1, a, node1, strip1, eta1)
+        self._inertia_prev = self._inertia(a, P, Mh)
+        self._R0 = R1 + 0.0
+        self._sea_now = (node1, strip1, eta1)
+        check_submergence(self.hull.props, hs, q[2], self.t + dt)
+        Te_top = (Qh - Mh @ qdd)[:2]
+        if Te_top[0] < 0:
+            raise ModelAssumptionError(f"tendon slack: top tension {Te_top[0]:.4g} N", time=self.t + dt,
+                                       where="tendon top")
+        if not np.all(np.isfinite(z1)):
+            raise ModelAssumptionError("state is no longer finite", time=self.t + dt, where="monolithic system")
+        self.v, self.phi = z1[:N], float(z1[N])
+        self.vd, self.phid = zd1[:N], float(zd1[N])
+        self.za = a
+        self.top_force = Te_top
+        self.eta = eta1
+        self.t += dt
+
+    def _inertia(self, a, P, Mh):
+        out = P.T @ (Mh @ (P @ a))
+        out[:self.N] += self.beam.mass * a[:self.N]
+        return out
+
+    def _solve_acc(self, z, zd, node, strip, eta):
+        N = self.N
+        zero = np.zeros(N + 1)
+        R0, (P, Mh, *_rest) = self._residual(z, zd, zero, node, strip, eta)
+        A = P.T @ Mh @ P
+        A[:N, :N] += np.diag(self.beam.mass)
+        acc = np.linalg.solve(A, -R0)
+        R, (P, Mh, *_r) = self._residual(z, zd, acc, node, strip, eta)
+        self._inertia_prev = self._inertia(acc, P, Mh)
+        self._R0 = R
+        return acc
+
+    # ------------------------------------------------------------------ outputs
+    def outputs(self) -> dict:
+        q, _ = self.hull_coordinates(self.v, self.phi)
+        self.beam.v = self.v
+        return {"time_s": self.t, "hull_surge_m": float(q[1]), "hull_heave_m": float(q[0] - self.l),
+                "hull_pitch_rad": float(q[2]), "top_tension_N": float(self.top_force[0]),
+                "eta_m": float(getattr(self, "eta", 0.0)),
+                "tendon_surge_282m_m": self.beam.displacement_at(282.0),
+                "hinge_fy_N": float(self.top_force[1])}
+
+    @classmethod
+    def from_scenario(cls, sc, dt: float | None = None, alpha: float = 0.0) -> "MonolithicTLP":
+        if sc["tendon"]["model"] != "beam":
+            raise ValueError("the monolithic reference couples the beam tendon only (tendon.model = 'beam')")
+        tp = TendonProperties.from_mapping({**{k: v for k, v in sc.tendon_parameters().items()
+                                               if k != "probe_height"},
+                                            "n_segments": sc["build"]["tendon_nodes"]})
+        hp = HullProperties.from_mapping({**sc.hull_parameters(), "n_strips": sc["build"]["hull_strips"]})
+        w = sc.waves_parameters()
+        waves = None
+        if w["Hs"] > 0:
+            waves = WaveField(make_spectrum(w["spectrum"], w["Hs"], w["Tp"], w["gamma"], w["g"]),
+                              n_components=w["n_components"], omega_max=w["omega_max"], depth=w["depth"],
+                              seed=w["seed"], frequency_rule=w["frequency_rule"], stretching=w["stretching"],
+                              g=w["g"], ramp_time=w["ramp_time"])
+        r = sc["run"]
+        return cls(tp, hp, waves, r["forcing"], r["initial_offset"], dt or r["macro_step"], alpha,
+                   r["displaced_kinematics"])
