@@ -8,7 +8,6 @@ logger, so without this an error inside an FMU would be opaque).
 from __future__ import annotations
 
 import shutil
-from ctypes import byref
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,11 +70,9 @@ class Slave:
         cb.logger = fmi2CallbackLoggerTYPE(self._on_log)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # fmpy's proxy formats printf-style variadic messages
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(byref(cb))
-        except Exception:  # noqa: BLE001 - formatting is a nicety
-            pass
+        # No fmpy.logging.addLoggerProxy here: the proxy keeps a single global target, so with
+        # several instances in one process a freed instance's callback would receive (and crash
+        # on) the others' messages. The message is taken as it comes, with printf's '%%' undone.
         self._callbacks = cb  # keep alive while the FMU may call back
         self._states: list = []
         self._fatal = False
@@ -86,6 +83,7 @@ class Slave:
     # ----------------------------------------------------------------- plumbing
     def _on_log(self, env, instance, status, category, message):
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        text = text.replace("%%", "%")
         cat = category.decode("utf-8", "replace") if isinstance(category, bytes) else str(category)
         rec = LogRecord(self.name, _STATUS[status] if 0 <= status < 6 else str(status), cat, text)
         self.log.append(rec)

@@ -59,12 +59,16 @@ def test_fmu_matches_physics_with_fixed_hinge(built_fmus, build_config):
         s.initialize(0.0, dict(hinge_mode="fixed", initial_pitch_mode="given", initial_pitch=0.01))
         rows = drive(s, n, 40)
     ref = RigidHull(HullProperties(n_strips=n), 470.0, 0.0, 0.01, hinge="fixed")
+    du_prev = None
     for k in range(40):
         t = k * 0.05
+        du = np.full(n, -0.3 * math.sin(0.6 * t))
+        # the FMU extrapolates the accelerations with their backward difference from the last step
+        rates = (None, None) if du_prev is None else ((du - du_prev) / 0.05, np.zeros(n))
         sea = SeaAtHull(0.8 * math.cos(0.6 * t), -0.48 * math.sin(0.6 * t),
-                        StripKinematics(np.full(n, 0.5 * math.cos(0.6 * t)), np.zeros(n),
-                                        np.full(n, -0.3 * math.sin(0.6 * t)), np.zeros(n)))
+                        StripKinematics(np.full(n, 0.5 * math.cos(0.6 * t)), np.zeros(n), du, np.zeros(n), *rates))
         ref.advance(0.05, sea=sea)
+        du_prev = du
     assert rows[-1][2] == pytest.approx(ref.q[2], abs=1e-14)
     assert rows[-1][5] == pytest.approx(ref.reaction[1], rel=1e-12)
 

@@ -36,6 +36,18 @@ _BASE_UNITS = {
 }
 
 
+_MAX_LOG = 800
+
+
+def _where(exc: BaseException) -> str:
+    """The innermost frame of an exception, as 'at file:line in function' (a traceback is too long)."""
+    tb = traceback.extract_tb(exc.__traceback__)
+    if not tb:
+        return ""
+    f = tb[-1]
+    return f"at {f.filename.rsplit('/', 1)[-1]}:{f.lineno} in {f.name}"
+
+
 class TlpSlave(Fmi2Slave):
     """Base of the project's FMU slaves: declare variables with units, map arrays, report errors."""
 
@@ -150,6 +162,31 @@ class TlpSlave(Fmi2Slave):
                 getattr(self, attr)[ix] = vals[pos]
 
     # ------------------------------------------------------------- errors
+    def discard(self, exc: BaseException, where: str) -> bool:
+        """Report an error raised during a step and return False (fmi2Discard).
+
+        A Python exception must never leave ``do_step``: pythonfmu 0.7
+        crashes the importer's process (a segmentation fault in its
+        exception handler) instead of returning fmi2Fatal. Broken model
+        assumptions are the user's to act on and come with their message;
+        anything else is a bug and comes with its traceback.
+        """
+        if isinstance(exc, (ParameterError, ModelAssumptionError)):
+            msg = f"{self.instance_name}: {exc}"
+        else:
+            msg = f"{self.instance_name}: {where}: internal error {exc!r} {_where(exc)}"
+        self.log(msg, Fmi2Status.error)
+        return False
+
+    def log(self, msg, status=Fmi2Status.ok, category=None, debug=None):
+        """As pythonfmu's, but safe for every importer: FMI 2 loggers treat the message as a printf
+        format (a bare '%' reads varargs that are not there) and some copy it into a fixed buffer
+        (fmpy's proxy: a long traceback crashed the process). Escape '%' and keep it short."""
+        text = str(msg)
+        if len(text) > _MAX_LOG:
+            text = text[:_MAX_LOG - 15] + " [... cut ...]"
+        super().log(text.replace("%", "%%"), status, category)
+
     def fail(self, exc: BaseException, where: str):
         """Send the physics' message to the importer's logger, then re-raise.
 
@@ -160,7 +197,7 @@ class TlpSlave(Fmi2Slave):
         if isinstance(exc, (ParameterError, ModelAssumptionError)):
             msg = f"{self.instance_name}: {where}: {exc}"
         else:
-            msg = f"{self.instance_name}: {where}: {exc!r}\n{traceback.format_exc()}"
+            msg = f"{self.instance_name}: {where}: internal error {exc!r} {_where(exc)}"
         self.log(msg, Fmi2Status.error)
         raise exc
 

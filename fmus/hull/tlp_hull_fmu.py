@@ -12,10 +12,10 @@ import pickle
 
 import numpy as np
 from pythonfmu import Fmi2Causality
-from pythonfmu.enums import Fmi2Status
 
-from fmus.common.checks import ModelAssumptionError, check_choice
+from fmus.common.checks import check_choice
 from fmus.common.fmi_adapter import TlpSlave
+from fmus.common.input_rates import InputHistory
 from fmus.hull.column_loads import StripKinematics, column_loads
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence
@@ -96,6 +96,7 @@ class TlpHull(TlpSlave):
         self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))
         self.array("strip", "y", "_strip_y", C.output, "m", "Surge of the strip centre", np.zeros(n))
         self.model = None
+        self._history = InputHistory()
 
     def _props(self) -> HullProperties:
         names = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
@@ -105,8 +106,10 @@ class TlpHull(TlpSlave):
         values["inertia_volume_scaling"] = bool(values["inertia_volume_scaling"])
         return HullProperties(n_strips=self.n_strips, **values)
 
-    def _sea(self):
-        return SeaAtHull(self.eta, self.eta_rate, StripKinematics(self._u, self._w, self._du, self._dw))
+    def _sea(self, t):
+        rates = self._history.rates(t, self._du, self._dw)
+        return SeaAtHull(self.eta, self.eta_rate,
+                         StripKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None))))
 
     def _publish(self, compliance=None):
         m = self.model
@@ -146,15 +149,12 @@ class TlpHull(TlpSlave):
         saved = self.model.get_state()
         try:
             self.model.t = current_time
-            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea())
-        except ModelAssumptionError as exc:
+            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time))
+            self._history.record(current_time, self._du, self._dw)
+            self._publish(c)
+        except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             self.model.restore(saved)
-            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
-            return False
-        except Exception as exc:  # noqa: BLE001
-            self.fail(exc, f"step at t = {current_time:g} s")
-        # the sea at the step's end is the master's next input; publish with what we have
-        self._publish(c)
+            return self.discard(exc, f"step at t = {current_time:g} s")
         return True
 
     def _get_fmu_state(self):
@@ -162,7 +162,8 @@ class TlpHull(TlpSlave):
         return {"model": self.model.get_state() if self.model is not None else None,
                 "inputs": (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy()),
-                "compliance": {n: getattr(self, n) for n in names}}
+                "compliance": {n: getattr(self, n) for n in names},
+                "history": self._history.get_state()}
 
     def _set_fmu_state(self, state):
         self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, u, w, du, dw = state["inputs"]
@@ -172,6 +173,7 @@ class TlpHull(TlpSlave):
             self._publish()
         for n, v in state["compliance"].items():
             setattr(self, n, v)
+        self._history.set_state(state["history"])
 
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:

@@ -16,10 +16,10 @@ import pickle
 
 import numpy as np
 from pythonfmu import Fmi2Causality
-from pythonfmu.enums import Fmi2Status
 
-from fmus.common.checks import ModelAssumptionError, check_range
+from fmus.common.checks import check_range
 from fmus.common.fmi_adapter import TlpSlave
+from fmus.common.input_rates import InputHistory
 from fmus.tendon.interface import NodeKinematics
 
 _COMPLIANCE = (("dx_dfx", 0, 0, "m/N"), ("dx_dfy", 0, 1, "m/N"), ("dy_dfx", 1, 0, "m/N"), ("dy_dfy", 1, 1, "m/N"))
@@ -66,6 +66,7 @@ class TendonFmuBase(TlpSlave):
         self.array("node", "x", "_node_x", C.output, "m", "Height above the sea floor",
                    470.0 * np.arange(1, n + 1) / n)
         self.model = None
+        self._history = InputHistory()
 
     # subclasses: build the physics object from the parameters and place it at rest
     def make_model(self):
@@ -101,18 +102,17 @@ class TendonFmuBase(TlpSlave):
             self.fail(exc, "initialisation")
 
     def do_step(self, current_time, step_size):
-        kin = NodeKinematics(self._u, self._w, self._du, self._dw)
         saved = self.model.get_state()
         try:
+            rates = self._history.rates(current_time, self._du, self._dw)
+            kin = NodeKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None)))
             self.model.t = current_time
             c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
-        except ModelAssumptionError as exc:
+            self._history.record(current_time, self._du, self._dw)
+            self._publish(c)
+        except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             self.model.restore(saved)
-            self.log(f"{self.instance_name}: {exc}", Fmi2Status.error)
-            return False
-        except Exception as exc:  # noqa: BLE001
-            self.fail(exc, f"step at t = {current_time:g} s")
-        self._publish(c)
+            return self.discard(exc, f"step at t = {current_time:g} s")
         return True
 
     # ------------------------------------------------------------- FMU state
@@ -123,7 +123,8 @@ class TendonFmuBase(TlpSlave):
         return {"model": self.model.get_state() if self.model is not None else None,
                 "inputs": (self.hinge_fx, self.hinge_fy, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy()),
-                "compliance": {n: getattr(self, n) for n in names}}
+                "compliance": {n: getattr(self, n) for n in names},
+                "history": self._history.get_state()}
 
     def _set_fmu_state(self, state):
         self.hinge_fx, self.hinge_fy, u, w, du, dw = state["inputs"]
@@ -133,6 +134,7 @@ class TendonFmuBase(TlpSlave):
             self._publish()
         for n, v in state["compliance"].items():
             setattr(self, n, v)
+        self._history.set_state(state["history"])
 
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:

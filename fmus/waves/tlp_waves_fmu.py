@@ -85,6 +85,6 @@ class TlpWaves(TlpSlave):
     def do_step(self, current_time, step_size):
         try:
             self._update(current_time + step_size)
-        except Exception as exc:  # noqa: BLE001
-            self.fail(exc, f"step at t = {current_time:g} s")
+        except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
+            return self.discard(exc, f"step at t = {current_time:g} s")
         return True

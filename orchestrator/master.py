@@ -1,0 +1,297 @@
+"""The co-simulation master: waves, hull and tendon FMUs stepped through FMI, coupled at the hinge.
+
+Execution per macro step [t_n, t_n + H] (the waves do not depend on the
+bodies' state, so they run one-way, as OpenFAST's glue code runs its wave
+module):
+
+1. the wave field's outputs at t_n go to the hull (elevation, strip
+   kinematics) and the tendon (node kinematics), as the system
+   description (``system.toml``) connects them;
+2. the coupling algorithm advances hull and tendon together, exchanging
+   the hinge force and motion (``orchestrator.coupling``);
+3. the bodies' positions go back to the wave field's stations and the wave
+   field steps to t_n + H;
+4. observers record and show progress.
+
+Time is t0 + n H, never accumulated. Errors inside an FMU reach the user
+with the FMU's own log message and the time; the rows computed so far stay
+on disk.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import time
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from orchestrator.bodies import FmuForceBody
+from orchestrator.coupling import make_algorithm
+from orchestrator.recorder import CsvRecorder, Progress
+from orchestrator.slave import FmuError, Slave
+
+__all__ = ["CoSimulation", "RunResult", "InterfaceError", "COLUMNS", "write_run_json"]
+
+COLUMNS = ["time_s", "hull_surge_m", "hull_heave_m", "hull_pitch_rad", "top_tension_N", "eta_m",
+           "tendon_surge_282m_m", "hinge_fy_N", "hull_cm_surge_m", "setdown_m", "joint_residual_m_s",
+           "energy_residual_J"]
+
+
+class InterfaceError(ValueError):
+    """FMUs that do not fit together (sizes, names, units, causalities)."""
+
+
+@dataclass
+class RunResult:
+    status: str
+    out_dir: Path | None
+    end_time: float
+    wall_time: float
+    message: str = ""
+    diagnostics: dict = field(default_factory=dict)
+    timing: dict = field(default_factory=dict)
+
+
+def _count(slave: Slave, prefix: str, field_: str) -> int:
+    n = 0
+    while slave.has(f"{prefix}[{n + 1}].{field_}"):
+        n += 1
+    return n
+
+
+def load_system_description() -> dict:
+    return tomllib.loads(resources.files("orchestrator").joinpath("system.toml").read_text())
+
+
+def versions() -> dict:
+    import fmpy
+    import pythonfmu
+    import scipy
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        own = version("tlp-cosim")
+    except PackageNotFoundError:
+        own = "unknown"
+    return {"tlp-cosim": own, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "fmpy": fmpy.__version__, "pythonfmu": pythonfmu.__version__,
+            "platform": platform.platform()}
+
+
+def write_run_json(path: Path, scenario, result: RunResult, extra: dict | None = None):
+    doc = {"status": result.status, "message": result.message, "end_time_s": result.end_time,
+           "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
+           "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
+           "timing_s": result.timing, "columns": COLUMNS}
+    if extra:
+        doc.update(extra)
+    path.write_text(json.dumps(doc, indent=2, default=float))
+
+
+class CoSimulation:
+    """One co-simulation run of a scenario with the FMUs at ``fmu_paths`` ({waves, hull, tendon})."""
+
+    def __init__(self, scenario, fmu_paths: dict, out_dir=None, progress: bool = True, label: str | None = None):
+        self.sc = scenario
+        self.paths = {k: Path(v) for k, v in fmu_paths.items()}
+        for k, p in self.paths.items():
+            if not p.is_file():
+                raise FileNotFoundError(f"{k} FMU not found: {p}")
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        self.progress_enabled = progress
+        self.label = label or f"{scenario.name} {scenario['tendon']['model']}"
+        self.timing = {"waves": 0.0, "hull": 0.0, "tendon": 0.0, "master": 0.0}
+
+    # ------------------------------------------------------------------ set-up
+    def _open(self):
+        self.waves = Slave(self.paths["waves"], "waves")
+        self.hull = Slave(self.paths["hull"], "hull")
+        self.tendon = Slave(self.paths["tendon"], "tendon")
+        self.slaves = {"waves": self.waves, "hull": self.hull, "tendon": self.tendon}
+
+    def _check_interfaces(self):
+        NT = _count(self.tendon, "node", "u")
+        NH = _count(self.hull, "strip", "u")
+        NS = _count(self.waves, "station", "x")
+        if NT == 0 or NH == 0 or NS == 0:
+            raise InterfaceError(f"FMUs do not fit: tendon has {NT} nodes, hull {NH} strips, waves {NS} stations "
+                                 f"(is each FMU the right kind? {self.paths})")
+        if NS != NT + NH:
+            raise InterfaceError(f"FMUs do not fit: the waves FMU has {NS} stations but the tendon's {NT} nodes "
+                                 f"and the hull's {NH} strips need {NT + NH}; rebuild them together with "
+                                 f"'tlp-cosim build --tendon-nodes {NT} --hull-strips {NH}'")
+        for name in ("tendon", "hull"):
+            s = self.slaves[name]
+            for v in ["hinge_fx", "hinge_fy", "hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "dy_dfy", "dvy_dfy"]:
+                if not s.has(v):
+                    raise InterfaceError(f"FMUs do not fit: the {name} FMU ({s.path.name}) has no variable {v!r}")
+        self.NT, self.NH = NT, NH
+
+    def _connections(self):
+        run = self.sc["run"]
+        flags = {"forcing_all": run["forcing"] == "all", "forcing_hull": run["forcing"] in ("hull", "all"),
+                 "displaced_kinematics": bool(run["displaced_kinematics"])}
+        ranges = {"tendon_nodes": self.NT, "hull_strips": self.NH}
+        groups: dict[tuple, tuple[list, list]] = {}
+        for c in load_system_description()["connection"]:
+            if "when" in c and not flags[c["when"]]:
+                continue
+            idx = range(1, ranges[c["range"]] + 1) if "range" in c else [None]
+            for i in idx:
+                for f in c.get("fields", [None]):
+                    kw = {"f": f, "i": i, "j": (i + self.NT) if i is not None else None}
+                    src, dst = c["from"].format(**kw), c["to"].format(**kw)
+                    sf, sv = src.split(".", 1)
+                    df, dv = dst.split(".", 1)
+                    ss, ds = self.slaves[sf], self.slaves[df]
+                    for s, v, want in ((ss, sv, "output"), (ds, dv, "input")):
+                        if not s.has(v):
+                            raise InterfaceError(f"FMUs do not fit: {s.name} FMU ({s.path.name}) has no variable {v!r}")
+                        if s.variables[v].causality != want:
+                            raise InterfaceError(f"FMUs do not fit: {s.name}.{v} is {s.variables[v].causality}, "
+                                                 f"a connection needs an {want}")
+                    us, ud = ss.variables[sv].unit, ds.variables[dv].unit
+                    if us != ud:
+                        raise InterfaceError(f"FMUs do not fit: {src} is in {us!r} but {dst} in {ud!r}")
+                    g = groups.setdefault((sf, df), ([], []))
+                    g[0].append(ss.variables[sv].valueReference)
+                    g[1].append(ds.variables[dv].valueReference)
+        self.links = {k: (self.slaves[k[0]], v[0], self.slaves[k[1]], v[1]) for k, v in groups.items()}
+
+    def _transfer(self, src: str, dst: str):
+        link = self.links.get((src, dst))
+        if link:
+            s, sv, d, dv = link
+            d.set_real(dv, s.get_real(sv))
+
+    def _initialize(self):
+        sc, run = self.sc, self.sc["run"]
+        hp = sc.hull_parameters()
+        hp["inertia_volume_scaling"] = bool(hp["inertia_volume_scaling"])
+        tl = sc["tendon"]["length"]
+        # 1. the hull's static equilibrium about the tendon top gives the top tension
+        probe = Slave(self.paths["hull"], "hull_equilibrium")
+        try:
+            probe.initialize(0.0, {**hp, "initial_hinge_height": tl, "hinge_mode": "fixed"})
+            T0 = probe.get(["tension_demand"])["tension_demand"]
+        finally:
+            probe.close()
+        # 2. the tendon in its static shape under that tension (with the initial offset)
+        self.tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"]},
+                               inputs={"hinge_fx": T0, "hinge_fy": 0.0})
+        top = self.tendon.get(["hinge_x", "hinge_y"])
+        # 3. the hull on the tendon's top, at its pitch equilibrium there
+        self.hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
+                                   "hinge_mode": "free"}, inputs={"hinge_fx": T0})
+        T0 = self.hull.get(["tension_demand"])["tension_demand"]
+        # 4. the wave field, with the stations where the bodies are
+        station = {}
+        nx = self.tendon.get([f"node[{i}].x" for i in range(1, self.NT + 1)])
+        for i in range(1, self.NT + 1):
+            station[f"station[{i}].x"] = nx[f"node[{i}].x"]
+            station[f"station[{i}].y"] = 0.0
+        hs = self.hull.get([f"strip[{k}].{f}" for k in range(1, self.NH + 1) for f in ("x", "y")])
+        for k in range(1, self.NH + 1):
+            station[f"station[{self.NT + k}].x"] = hs[f"strip[{k}].x"]
+            station[f"station[{self.NT + k}].y"] = hs[f"strip[{k}].y"]
+        self.waves.initialize(0.0, sc.waves_parameters(), inputs=station)
+        return np.array([T0, 0.0])
+
+    # ------------------------------------------------------------------ run
+    def run(self) -> RunResult:
+        sc, run = self.sc, self.sc["run"]
+        H = float(run["macro_step"])
+        n_steps = int(round(run["duration"] / H))
+        every = max(1, int(round(run["output_interval"] / H)))
+        tl = sc["tendon"]["length"]
+        t_wall0 = time.perf_counter()
+        recorder = None
+        t_now = 0.0
+        diag = {"max_joint_residual_m_s": 0.0, "rms_joint_residual_m_s": 0.0, "max_gap_m": 0.0,
+                "energy_residual_sum_J": 0.0, "energy_residual_abs_sum_J": 0.0, "corrector_iterations": 0,
+                "macro_steps": 0}
+        status, message = "completed", ""
+        self._open()
+        try:
+            self._check_interfaces()
+            self._connections()
+            lam0 = self._initialize()
+            hull_body = FmuForceBody(self.hull, extra=["pitch", "cm_y"])
+            tendon_body = FmuForceBody(self.tendon, extra=["probe_y", "setdown"])
+            algo = make_algorithm(run["coupling"], hull_body, tendon_body, lam0,
+                                  beta=run["coupling_beta"], iterations=run["coupling_iterations"])
+            if self.out_dir is not None:
+                self.out_dir.mkdir(parents=True, exist_ok=True)
+                recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
+            eta_vr = self.waves.vrs(["eta"])
+            first = self.hull.get(["hinge_x", "hinge_y", "pitch", "cm_y"])
+            tfirst = self.tendon.get(["probe_y", "setdown"])
+            row = {"time_s": 0.0, "hull_surge_m": first["hinge_y"], "hull_heave_m": first["hinge_x"] - tl,
+                   "hull_pitch_rad": first["pitch"], "top_tension_N": lam0[0], "eta_m": 0.0,
+                   "tendon_surge_282m_m": tfirst["probe_y"], "hinge_fy_N": lam0[1],
+                   "hull_cm_surge_m": first["cm_y"], "setdown_m": tfirst["setdown"], "joint_residual_m_s": 0.0,
+                   "energy_residual_J": 0.0}
+            if recorder:
+                recorder.write(row)
+            progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
+            res2 = 0.0
+            clock = time.perf_counter
+            for n in range(n_steps):
+                t = n * H
+                t_now = t
+                c0 = clock()
+                self._transfer("waves", "tendon")
+                self._transfer("waves", "hull")
+                c1 = clock()
+                rep = algo.step(t, H)
+                c2 = clock()
+                self._transfer("hull", "waves")
+                self._transfer("tendon", "waves")
+                self.waves.do_step(t, H)
+                c3 = clock()
+                self.timing["master"] += (c1 - c0)
+                self.timing["waves"] += (c3 - c2)
+                self.timing["bodies"] = self.timing.get("bodies", 0.0) + (c2 - c1)
+                t_now = (n + 1) * H
+                diag["max_joint_residual_m_s"] = max(diag["max_joint_residual_m_s"], rep.residual)
+                diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
+                diag["energy_residual_sum_J"] += rep.energy_residual
+                diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
+                diag["corrector_iterations"] += rep.iterations
+                res2 += rep.residual**2
+                if recorder and (n + 1) % every == 0:
+                    hx = hull_body.read_extra()
+                    tx = tendon_body.read_extra()
+                    hm = hull_body._out
+                    recorder.write({"time_s": t_now, "hull_surge_m": hm[1], "hull_heave_m": hm[0] - tl,
+                                    "hull_pitch_rad": hx["pitch"], "top_tension_N": rep.force[0],
+                                    "eta_m": self.waves.get_real(eta_vr)[0],
+                                    "tendon_surge_282m_m": tx["probe_y"], "hinge_fy_N": rep.force[1],
+                                    "hull_cm_surge_m": hx["cm_y"], "setdown_m": tx["setdown"],
+                                    "joint_residual_m_s": rep.residual, "energy_residual_J": rep.energy_residual})
+                self.timing["master"] += clock() - c3
+                progress.update(t_now)
+            diag["macro_steps"] = n_steps
+            diag["rms_joint_residual_m_s"] = math.sqrt(res2 / max(n_steps, 1))
+            progress.update(t_now, force=True)
+            progress.done()
+            self.timing["hull"] = hull_body.slave_time if hasattr(hull_body, "slave_time") else None
+        except FmuError as exc:
+            status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
+        finally:
+            if recorder:
+                recorder.close()
+            for s in self.slaves.values():
+                s.close()
+        wall = time.perf_counter() - t_wall0
+        self.timing = {k: v for k, v in self.timing.items() if v is not None}
+        result = RunResult(status, self.out_dir, t_now, wall, message, diag, self.timing)
+        if self.out_dir is not None:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            write_run_json(self.out_dir / "run.json", self.sc, result,
+                           {"solver": "cosimulation", "fmus": {k: str(v) for k, v in self.paths.items()}})
+        return result

@@ -1,0 +1,67 @@
+"""Observers of a run: a CSV recorder that streams rows to disk, and a progress line.
+
+The recorder writes each row as it comes and flushes regularly, so memory
+stays flat however long the run, and a run that fails keeps every row it
+had computed (libcosim's observer pattern: observers only read).
+"""
+from __future__ import annotations
+
+import csv
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["CsvRecorder", "Progress"]
+
+
+class CsvRecorder:
+    def __init__(self, path: Path, columns: list[str], flush_every: int = 200):
+        self.path = Path(path)
+        self.columns = columns
+        self._f = open(self.path, "w", newline="")
+        self._w = csv.writer(self._f)
+        self._w.writerow(columns)
+        self.rows = 0
+        self.flush_every = flush_every
+
+    def write(self, values: dict):
+        self._w.writerow([f"{values[c]:.10g}" for c in self.columns])
+        self.rows += 1
+        if self.rows % self.flush_every == 0:
+            self._f.flush()
+
+    def close(self):
+        if not self._f.closed:
+            self._f.flush()
+            self._f.close()
+
+
+class Progress:
+    """A progress line on stderr, refreshed at most every ``every`` seconds of wall time."""
+
+    def __init__(self, label: str, duration: float, enabled: bool = True, every: float = 1.0, stream=None):
+        self.label, self.duration, self.enabled, self.every = label, duration, enabled, every
+        self.stream = stream or sys.stderr
+        self.t0 = time.perf_counter()
+        self._last = -1e9
+        self._tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def update(self, t: float, force: bool = False):
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self._last < self.every:
+            return
+        self._last = now
+        wall = now - self.t0
+        rate = t / wall if wall > 0 else 0.0
+        eta = (self.duration - t) / rate if rate > 0 else float("inf")
+        msg = (f"[{self.label}] t = {t:8.1f} / {self.duration:.1f} s  {100 * t / self.duration:5.1f} %  "
+               f"{rate:7.1f} sim-s/s  ETA {eta:6.0f} s")
+        self.stream.write(("\r" + msg) if self._tty else (msg + "\n"))
+        self.stream.flush()
+
+    def done(self):
+        if self.enabled and self._tty:
+            self.stream.write("\n")
+            self.stream.flush()
