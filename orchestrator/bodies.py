@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from orchestrator.coupling import Body
+from orchestrator.coupling import Body, MotionBody
 from orchestrator.slave import Slave
 
-__all__ = ["FmuForceBody"]
+__all__ = ["FmuForceBody", "FmuMotionBody"]
 
 _MOTION = ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"]
 _COMPLIANCE = [f"d{a}_df{b}" for a in ("x", "y") for b in ("x", "y")] + \
@@ -46,9 +46,37 @@ class FmuForceBody(Body):
         return o[0:2], o[2:4], o[4:8].reshape(2, 2), o[8:12].reshape(2, 2)
 
     def read_extra(self) -> dict:
-        o = self._out[12:]
-        return dict(zip(self.extra, o))
+        return dict(zip(self.extra, self._out[12:]))
 
-    def motion(self):
-        o = self.slave.get_real(self._vout[:4])
-        return o[0:2], o[2:4]
+
+_IMPEDANCE = [f"df{a}_d{b}" for a in ("x", "y") for b in ("x", "y", "vx", "vy")]
+
+
+class FmuMotionBody(MotionBody):
+    """The hull FMU in ``hinge_mode = prescribed``: hinge end state in, step-average force and impedance out."""
+
+    def __init__(self, slave: Slave, extra=()):
+        self.slave = slave
+        self._vin = slave.vrs(["hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end"])
+        self.extra = list(extra)
+        self._vout = slave.vrs(["reaction_fx", "reaction_fy"] + _IMPEDANCE + self.extra)
+        self._extra = np.zeros(len(self.extra))
+
+    def save(self):
+        return self.slave.get_state()
+
+    def restore(self, state):
+        self.slave.set_state(state)
+
+    def free(self, state):
+        self.slave.free_state(state)
+
+    def step_motion(self, t, h, end_state):
+        self.slave.set_real(self._vin, end_state)
+        self.slave.do_step(t, h)
+        o = self.slave.get_real(self._vout)
+        self._extra = o[10:]
+        return o[0:2], o[2:10].reshape(2, 4)
+
+    def read_extra(self) -> dict:
+        return dict(zip(self.extra, self._extra))

@@ -28,7 +28,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Body", "StepReport", "CouplingAlgorithm", "Ijcsa", "ALGORITHMS", "make_algorithm"]
+__all__ = ["Body", "MotionBody", "StepReport", "CouplingAlgorithm", "Ijcsa", "MotionForceNewton",
+           "ExplicitMotionForce", "ALGORITHMS", "make_algorithm"]
+
+
+class MotionBody:
+    """A body that takes the joint's end state (x, v: 4 numbers) and gives the step-average joint force
+    (on the tendon) with its derivative in that end state (the step impedance, 2 x 4)."""
+
+    def save(self):
+        raise NotImplementedError
+
+    def restore(self, state):
+        raise NotImplementedError
+
+    def free(self, state):
+        pass
+
+    def step_motion(self, t: float, h: float, end_state: np.ndarray):
+        """Advance from t to t + h along a path to ``end_state``; return (force, Z)."""
+        raise NotImplementedError
 
 
 class Body:
@@ -129,7 +148,73 @@ class Ijcsa(CouplingAlgorithm):
         return self._report(lam, xa, va, xb, vb, h, done)
 
 
-ALGORITHMS = {cls.name: cls for cls in (Ijcsa,)}
+class MotionForceNewton(CouplingAlgorithm):
+    """The hull takes the tendon top's motion, the tendon takes the hull's force; Newton on the force.
+
+    Per macro step: save both; step the tendon with the predicted force
+    lam*, which gives its top's end state S(lam*) and compliance dS/dlam;
+    step the hull along a path to that end state, which gives the
+    step-average hinge force R and the impedance Z = dR/dS; the residual
+    r = R - lam and its Jacobian Z dS/dlam - I give the corrected force;
+    restore both and step again (``iterations`` times). The joint's motion
+    matches by construction (the hull follows the tendon); what is left is
+    a force residual |R - lam|. With ``iterations = 0`` it is the explicit
+    exchange "hull receives motion, tendon receives force" of COUPLING.md
+    (zero-order hold of the last force), kept to show where it fails.
+    Body ``a`` is the motion body (hull), ``b`` the force body (tendon).
+    """
+
+    name = "newton-motion-force"
+
+    def __init__(self, a: MotionBody, b: Body, lam0, beta=0.5, iterations: int = 1, tol: float = 0.0,
+                 extrapolate=True):
+        super().__init__(a, b, lam0, beta, extrapolate)
+        self.iterations = int(iterations)
+        self.tol = float(tol)
+
+    def _step_impl(self, t, h):
+        sa, sb = self.a.save(), self.b.save()
+        try:
+            lam = self.predictor() if self.iterations > 0 else self.lam.copy()
+            xb, vb, Cx, Cv = self.b.step(t, h, lam)
+            S = np.concatenate([xb, vb])
+            R, Z = self.a.step_motion(t, h, S)
+            done = 0
+            for k in range(self.iterations):
+                r = R - lam
+                if self.tol > 0 and np.linalg.norm(r) <= self.tol:
+                    break
+                dS = np.vstack([Cx, Cv])          # 4 x 2
+                J = Z @ dS - np.eye(2)
+                lam = lam - np.linalg.solve(J, r)
+                self.a.restore(sa)
+                self.b.restore(sb)
+                xb, vb, Cx, Cv = self.b.step(t, h, lam)
+                S = np.concatenate([xb, vb])
+                R, Z = self.a.step_motion(t, h, S)
+                done = k + 1
+        finally:
+            self.a.free(sa)
+            self.b.free(sb)
+        # the force the tendon felt was lam; the hull's was R: their difference is the coupling's error
+        e = float((R - lam) @ vb) * h
+        rep = StepReport(lam.copy(), float(np.linalg.norm(R - lam)), e, done, np.zeros(2))
+        if self.iterations == 0:
+            rep.force = R.copy()      # explicit: the hull's reaction is the next step's force
+            rep.force_used = lam.copy()
+        return rep
+
+
+class ExplicitMotionForce(MotionForceNewton):
+    """Explicit "hull receives motion, tendon receives force" (zero-order hold, no correction)."""
+
+    name = "explicit-hull-motion"
+
+    def __init__(self, a, b, lam0, beta=0.5, iterations: int = 0, tol: float = 0.0, extrapolate=False):
+        super().__init__(a, b, lam0, beta, 0, tol, False)
+
+
+ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
 
 
 def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgorithm:

@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.bodies import FmuForceBody
-from orchestrator.coupling import make_algorithm
+from orchestrator.bodies import FmuForceBody, FmuMotionBody
+from orchestrator.coupling import ALGORITHMS, MotionForceNewton, make_algorithm
 from orchestrator.recorder import CsvRecorder, Progress
 from orchestrator.slave import FmuError, Slave
 
@@ -39,7 +39,7 @@ __all__ = ["CoSimulation", "RunResult", "InterfaceError", "COLUMNS", "write_run_
 
 COLUMNS = ["time_s", "hull_surge_m", "hull_heave_m", "hull_pitch_rad", "top_tension_N", "eta_m",
            "tendon_surge_282m_m", "hinge_fy_N", "hull_cm_surge_m", "setdown_m", "joint_residual_m_s",
-           "energy_residual_J"]
+           "force_residual_N", "energy_residual_J"]
 
 
 class InterfaceError(ValueError):
@@ -186,7 +186,7 @@ class CoSimulation:
         top = self.tendon.get(["hinge_x", "hinge_y"])
         # 3. the hull on the tendon's top, at its pitch equilibrium there
         self.hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
-                                   "hinge_mode": "free"}, inputs={"hinge_fx": T0})
+                                   "hinge_mode": self.hull_mode}, inputs={"hinge_fx": T0})
         T0 = self.hull.get(["tension_demand"])["tension_demand"]
         # 4. the wave field, with the stations where the bodies are
         station = {}
@@ -211,7 +211,7 @@ class CoSimulation:
         t_wall0 = time.perf_counter()
         recorder = None
         t_now = 0.0
-        diag = {"max_joint_residual_m_s": 0.0, "rms_joint_residual_m_s": 0.0, "max_gap_m": 0.0,
+        diag = {"residual_unit": "", "max_joint_residual_m_s": 0.0, "rms_joint_residual_m_s": 0.0, "max_gap_m": 0.0,
                 "energy_residual_sum_J": 0.0, "energy_residual_abs_sum_J": 0.0, "corrector_iterations": 0,
                 "macro_steps": 0}
         status, message = "completed", ""
@@ -219,8 +219,14 @@ class CoSimulation:
         try:
             self._check_interfaces()
             self._connections()
+            scheme = ALGORITHMS.get(run["coupling"])
+            if scheme is None:
+                raise InterfaceError(f"unknown coupling scheme {run['coupling']!r}: choose one of {', '.join(ALGORITHMS)}")
+            motion = issubclass(scheme, MotionForceNewton)
+            self.hull_mode = "prescribed" if motion else "free"
             lam0 = self._initialize()
-            hull_body = FmuForceBody(self.hull, extra=["pitch", "cm_y"])
+            hull_extra = ["hinge_x", "hinge_y", "pitch", "cm_y"]
+            hull_body = FmuMotionBody(self.hull, extra=hull_extra) if motion else FmuForceBody(self.hull, hull_extra)
             tendon_body = FmuForceBody(self.tendon, extra=["probe_y", "setdown"])
             algo = make_algorithm(run["coupling"], hull_body, tendon_body, lam0,
                                   beta=run["coupling_beta"], iterations=run["coupling_iterations"])
@@ -234,7 +240,7 @@ class CoSimulation:
                    "hull_pitch_rad": first["pitch"], "top_tension_N": lam0[0], "eta_m": 0.0,
                    "tendon_surge_282m_m": tfirst["probe_y"], "hinge_fy_N": lam0[1],
                    "hull_cm_surge_m": first["cm_y"], "setdown_m": tfirst["setdown"], "joint_residual_m_s": 0.0,
-                   "energy_residual_J": 0.0}
+                   "force_residual_N": 0.0, "energy_residual_J": 0.0}
             if recorder:
                 recorder.write(row)
             progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
@@ -266,20 +272,21 @@ class CoSimulation:
                 if recorder and (n + 1) % every == 0:
                     hx = hull_body.read_extra()
                     tx = tendon_body.read_extra()
-                    hm = hull_body._out
-                    recorder.write({"time_s": t_now, "hull_surge_m": hm[1], "hull_heave_m": hm[0] - tl,
+                    recorder.write({"time_s": t_now, "hull_surge_m": hx["hinge_y"], "hull_heave_m": hx["hinge_x"] - tl,
                                     "hull_pitch_rad": hx["pitch"], "top_tension_N": rep.force[0],
                                     "eta_m": self.waves.get_real(eta_vr)[0],
                                     "tendon_surge_282m_m": tx["probe_y"], "hinge_fy_N": rep.force[1],
                                     "hull_cm_surge_m": hx["cm_y"], "setdown_m": tx["setdown"],
-                                    "joint_residual_m_s": rep.residual, "energy_residual_J": rep.energy_residual})
+                                    "joint_residual_m_s": 0.0 if motion else rep.residual,
+                                    "force_residual_N": rep.residual if motion else 0.0,
+                                    "energy_residual_J": rep.energy_residual})
                 self.timing["master"] += clock() - c3
                 progress.update(t_now)
             diag["macro_steps"] = n_steps
+            diag["residual_unit"] = "N (force residual |R - lam|)" if motion else "m/s (joint residual |g|)"
             diag["rms_joint_residual_m_s"] = math.sqrt(res2 / max(n_steps, 1))
             progress.update(t_now, force=True)
             progress.done()
-            self.timing["hull"] = hull_body.slave_time if hasattr(hull_body, "slave_time") else None
         except FmuError as exc:
             status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
         finally:

@@ -24,6 +24,14 @@ Two ways to run it:
   is returned with every step.
 - ``hinge="fixed"``: the hinge is held where it is and only the pitch moves;
   the hinge reaction comes out. Used for the closed-form checks.
+- ``hinge="prescribed"``: the hinge moves along the cubic (Hermite) path
+  from its state at the step's start to a given end state (position and
+  velocity), only the pitch is integrated, and out come the step-average
+  hinge force (the impulse over the step divided by it, as a force on the
+  tendon) and its derivative in the end state (the hull's step impedance,
+  2 x 4). The partner of the motion/force coupling, where the hull takes the
+  tendon top's motion: the light hull of Case 1 then never moves as a free
+  body, whose pitch about its centre of mass no step resolves.
 
 Integrator: HHT-alpha (Hilber-Hughes-Taylor) on substeps of at most
 ``max_substep``, Newton on the nonlinear residual. It is implicit and
@@ -61,13 +69,23 @@ class SeaAtHull:
         return self.eta + self.eta_rate * tau, StripKinematics(*self.strips.at(tau))
 
 
+def _hermite(s: float, H: float):
+    """Cubic Hermite basis on [0, 1] and its first two derivatives in time (step H): rows value, rate, accel;
+    columns the weights of (x0, v0, x1, v1)."""
+    h = np.array([[2 * s**3 - 3 * s**2 + 1, (s**3 - 2 * s**2 + s) * H, -2 * s**3 + 3 * s**2, (s**3 - s**2) * H],
+                  [(6 * s**2 - 6 * s) / H, 3 * s**2 - 4 * s + 1, (-6 * s**2 + 6 * s) / H, 3 * s**2 - 2 * s],
+                  [(12 * s - 6) / H**2, (6 * s - 4) / H, (-12 * s + 6) / H**2, (6 * s - 2) / H]])
+    return h
+
+
 class RigidHull:
     """The rigid hull pinned at its bottom end. State q = (X, Y, phi) [m, m, rad], its rates and accelerations."""
 
     def __init__(self, props: HullProperties = HullProperties(), hinge_height: float = 470.0,
                  hinge_surge: float = 0.0, pitch: float = 0.0, hinge: str = "free"):
         self.props = props
-        self.hinge = check_choice("hinge", hinge, ("free", "fixed"))
+        self.hinge = check_choice("hinge", hinge, ("free", "fixed", "prescribed"))
+        self.impedance = np.zeros((2, 4))   # with a prescribed hinge: d(mean force on tendon)/d(end state)
         self.q = np.array([hinge_height, hinge_surge, pitch], dtype=float)
         self.qd = np.zeros(3)
         self.qdd = np.zeros(3)
@@ -128,35 +146,45 @@ class RigidHull:
 
     def get_state(self) -> dict:
         return {"t": self.t, "q": self.q.copy(), "qd": self.qd.copy(), "qdd": self.qdd.copy(),
-                "top_force": self.top_force.copy(), "reaction": self.reaction.copy()}
+                "top_force": self.top_force.copy(), "reaction": self.reaction.copy(),
+                "impedance": self.impedance.copy()}
 
     def restore(self, st: dict):
         self.t = float(st["t"])
         self.q, self.qd, self.qdd = (np.array(st[k], dtype=float) for k in ("q", "qd", "qdd"))
         self.top_force = np.array(st["top_force"], dtype=float)
         self.reaction = np.array(st["reaction"], dtype=float)
+        self.impedance = np.array(st["impedance"], dtype=float)
 
     # ------------------------------------------------------------------ dynamics
-    def _stiffness(self, q, qd, eta, kin):
-        """-dQ/dq by central differences (3 columns); used as the Newton matrix over the macro step."""
+    def _stiffness(self, q, qd, eta, kin, Q0=None):
+        """-dQ/dq by forward differences (3 columns); the Newton matrix over the macro step, so first
+        order suffices (it sets the convergence rate, not the answer)."""
         K = np.empty((3, 3))
-        for j, h in enumerate((1e-4, 1e-4, 1e-6)):
+        Q0 = self.forces(q, qd, eta, kin)[0] if Q0 is None else Q0
+        for j, h in enumerate((1e-5, 1e-5, 1e-7)):
             e = np.zeros(3)
             e[j] = h
-            K[:, j] = -(self.forces(q + e, qd, eta, kin)[0] - self.forces(q - e, qd, eta, kin)[0]) / (2 * h)
+            K[:, j] = -(self.forces(q + e, qd, eta, kin)[0] - Q0) / h
         return K
 
-    def advance(self, dt_macro: float, top_force=(0.0, 0.0), sea: SeaAtHull | None = None) -> StepCompliance:
-        """Advance by ``dt_macro`` [s]; the hull's force on the tendon top (fx, fy) [N] is held.
+    def advance(self, dt_macro: float, top_force=(0.0, 0.0), sea: SeaAtHull | None = None,
+                hinge_end=None) -> StepCompliance:
+        """Advance by ``dt_macro`` [s].
 
-        With ``hinge="fixed"`` the force is ignored and the hinge reaction is
-        computed instead (``self.reaction``, as a force on the tendon).
-        Returns the step compliance of the hinge (zero when fixed).
+        ``hinge="free"``: the hull's force on the tendon top (fx, fy) [N] is held;
+        returns the step compliance of the hinge. ``hinge="fixed"``: the force
+        is ignored, the hinge reaction is computed (``self.reaction``, as a force
+        on the tendon). ``hinge="prescribed"``: the hinge goes to ``hinge_end`` =
+        (X, Y, X', Y') at the step's end along a cubic; ``self.reaction`` is the
+        step-average force on the tendon and ``self.impedance`` its derivative in
+        ``hinge_end``.
         """
         p = self.props
         sea = sea if sea is not None else SeaAtHull(n_strips=p.n_strips)
-        free = np.array([0, 1, 2]) if self.hinge == "free" else np.array([2])
-        f = np.array([float(top_force[0]), float(top_force[1])]) if self.hinge == "free" else np.zeros(2)
+        mode = self.hinge
+        free = np.array([0, 1, 2]) if mode == "free" else np.array([2])
+        f = np.array([float(top_force[0]), float(top_force[1])]) if mode == "free" else np.zeros(2)
         Qh = np.array([-f[0], -f[1], 0.0])
         B = np.array([[-1.0, 0.0], [0.0, -1.0], [0.0, 0.0]])
         alpha = p.hht_alpha
@@ -164,19 +192,45 @@ class RigidHull:
         n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
         dt = dt_macro / n_sub
         q, qd = self.q.copy(), self.qd.copy()
+        if mode == "prescribed":
+            ends = np.array(hinge_end, dtype=float)
+            path = np.stack([np.array([q[0], qd[0], ends[0], ends[2]]),
+                             np.array([q[1], qd[1], ends[1], ends[3]])])   # (2 coords, 4 weights)
+
+            def hinge_at(tau):
+                h = _hermite(tau / dt_macro, dt_macro)
+                return path @ h[0], path @ h[1], path @ h[2], h
         eta0, kin0 = sea.at(0.0)
         Q0, dQ0, hs0, _ = self.forces(q, qd, eta0, kin0)
         check_submergence(p, hs0, q[2], self.t)
         Mm = self.mass_matrix(q, hs0.submerged_length)
-        K = self._stiffness(q, qd, eta0, kin0)
-        # consistent start acceleration for this step's force
+        K = self._stiffness(q, qd, eta0, kin0, Q0)
+        # consistent start acceleration for this step's force (or hinge path)
         a = np.zeros(3)
-        a[free] = np.linalg.solve(Mm[np.ix_(free, free)], (Q0 + Qh)[free])
+        if mode == "prescribed":
+            a[:2] = hinge_at(0.0)[2]
+            a[2] = (Q0[2] - Mm[2, :2] @ a[:2]) / Mm[2, 2]
+        else:
+            a[free] = np.linalg.solve(Mm[np.ix_(free, free)], (Q0 + Qh)[free])
         sq = np.zeros((3, 2))
         sp = np.zeros((3, 2))
         sa = np.zeros((3, 2))
-        if self.hinge == "free":
+        if mode == "free":
             sa = np.linalg.solve(Mm, B)
+        # prescribed: sensitivities of the pitch to the end state (4 columns), and of the mean reaction
+        sphi, sphid, sphia = np.zeros(4), np.zeros(4), np.zeros(4)
+        if mode == "prescribed":
+            react0 = Mm @ a - Q0
+            impulse = 0.5 * dt * react0[:2]
+            # at the start the hinge position and velocity are given, but its acceleration on the cubic
+            # (and so the consistent pitch acceleration) depends on the end state
+            h0 = hinge_at(0.0)[3]
+            dqa0 = np.zeros((3, 4))
+            dqa0[0, [0, 2]] = h0[2, 2], h0[2, 3]
+            dqa0[1, [1, 3]] = h0[2, 2], h0[2, 3]
+            sphia = -(Mm[2, :2] @ dqa0[:2]) / Mm[2, 2]
+            dqa0[2] = sphia
+            dimpulse = 0.5 * dt * (Mm @ dqa0)[:2]
         Qn = Q0 + Qh
         for k in range(n_sub):
             tau = (k + 1) * dt
@@ -184,9 +238,13 @@ class RigidHull:
             qh = q + dt * qd + dt * dt * (0.5 - beta) * a
             qdh = qd + dt * (1 - gamma) * a
             a1 = a.copy()
+            if mode == "prescribed":
+                xh, vh, ah, hb = hinge_at(tau)
             for _ in range(self.max_newton):
                 q1 = qh + beta * dt * dt * a1
                 qd1 = qdh + gamma * dt * a1
+                if mode == "prescribed":
+                    q1[:2], qd1[:2], a1[:2] = xh, vh, ah
                 Q1, dQ1, hs1, _ = self.forces(q1, qd1, eta1, kin1)
                 M1 = self.mass_matrix(q1, hs1.submerged_length)
                 R = M1 @ a1 - (1 + alpha) * (Q1 + Qh) + alpha * Qn
@@ -198,15 +256,44 @@ class RigidHull:
                     break
             q1 = qh + beta * dt * dt * a1
             qd1 = qdh + gamma * dt * a1
-            if self.hinge == "free":
-                C = -dQ1
+            if mode == "prescribed":
+                q1[:2], qd1[:2], a1[:2] = xh, vh, ah
+            C = -dQ1
+            if mode == "free":
                 sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
                 sph = sp + dt * (1 - gamma) * sa
                 rhs = B - (1 + alpha) * (K @ sqh + C @ sph) + alpha * (K @ sq + C @ sp)
                 sa = np.linalg.solve(J, rhs)
                 sq = sqh + beta * dt * dt * sa
                 sp = sph + gamma * dt * sa
-            Qn = (self.forces(q1, qd1, eta1, kin1)[0] + Qh)
+            elif mode == "prescribed":
+                # d(hinge path)/d(end state) at tau: X depends on (x1, v1) of X, Y on those of Y
+                dq = np.zeros((3, 4))
+                dqd = np.zeros((3, 4))
+                dqa = np.zeros((3, 4))
+                dq[0, [0, 2]] = hb[0, 2], hb[0, 3]
+                dq[1, [1, 3]] = hb[0, 2], hb[0, 3]
+                dqd[0, [0, 2]] = hb[1, 2], hb[1, 3]
+                dqd[1, [1, 3]] = hb[1, 2], hb[1, 3]
+                dqa[0, [0, 2]] = hb[2, 2], hb[2, 3]
+                dqa[1, [1, 3]] = hb[2, 2], hb[2, 3]
+                sphh = sphi + dt * sphid + dt * dt * (0.5 - beta) * sphia
+                sphdh = sphid + dt * (1 - gamma) * sphia
+                # pitch row of the linearised residual, with the hinge terms moved to the right
+                dq[2], dqd[2] = sphh, sphdh
+                rhs = -(M1[2, :2] @ dqa[:2]) - (1 + alpha) * (K[2] @ dq + C[2] @ dqd)
+                sphia = rhs / J[2, 2]
+                sphi = sphh + beta * dt * dt * sphia
+                sphid = sphdh + gamma * dt * sphia
+                dq[2], dqd[2], dqa[2] = sphi, sphid, sphia
+            Qend = self.forces(q1, qd1, eta1, kin1)[0]
+            if mode == "prescribed":
+                react = M1 @ a1 - Qend
+                w = 0.5 * dt if k == n_sub - 1 else dt
+                impulse = impulse + w * react[:2]
+                dreact = M1 @ dqa + K @ dq + C @ dqd
+                dimpulse = dimpulse + w * dreact[:2]
+            Qn = Qend + Qh
             q, qd, a = q1, qd1, a1
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
             raise ModelAssumptionError("hull state is no longer finite", time=self.t + dt_macro, where="hull")
@@ -214,12 +301,17 @@ class RigidHull:
         check_submergence(p, hs, q[2], self.t + dt_macro)
         self.q, self.qd, self.qdd = q, qd, a
         self.t += dt_macro
-        if self.hinge == "fixed":
+        if mode == "fixed":
             Qend = Qn - Qh
             Mend = self.mass_matrix(q, hs.submerged_length)
             # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
             Rh = Mend @ a - Qend
             self.reaction = np.array([-Rh[0], -Rh[1]])
+            self.top_force = self.reaction.copy()
+        elif mode == "prescribed":
+            # reaction on the hull R = M a - Q; the force on the tendon is -R, averaged over the step
+            self.reaction = -impulse / dt_macro
+            self.impedance = -dimpulse / dt_macro
             self.top_force = self.reaction.copy()
         else:
             self.top_force = f

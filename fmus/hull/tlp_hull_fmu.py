@@ -23,6 +23,8 @@ from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 
 _COMPLIANCE = [(f"d{a}_df{b}", i, j, u) for i, a, u in ((0, "x", "m/N"), (1, "y", "m/N")) for j, b in enumerate("xy")]
+_IMPEDANCE = [(f"df{a}_d{b}", i, j, u) for i, a in enumerate("xy")
+              for j, (b, u) in enumerate((("x", "N/m"), ("y", "N/m"), ("vx", "N.s/m"), ("vy", "N.s/m")))]
 _COMPLIANCE_V = [(f"dv{a}_df{b}", i, j, "m/(N.s)") for i, a in ((0, "x"), (1, "y")) for j, b in enumerate("xy")]
 
 
@@ -61,9 +63,16 @@ class TlpHull(TlpSlave):
         self.parameter("initial_pitch_mode", "equilibrium", "",
                        "equilibrium: the stable static pitch about the initial hinge; given: initial_pitch", str)
         self.parameter("hinge_mode", "free", "",
-                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
+                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out; "
+                       "prescribed: hinge end state in, step-average reaction and impedance out", str)
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
+        for name, unit, what in (("hinge_x_end", "m", "prescribed mode: hinge height at the step's end"),
+                                 ("hinge_y_end", "m", "prescribed mode: hinge surge at the step's end"),
+                                 ("hinge_vx_end", "m/s", "prescribed mode: hinge vertical velocity at the step's end"),
+                                 ("hinge_vy_end", "m/s", "prescribed mode: hinge lateral velocity at the step's end")):
+            self.scalar(name, C.input, 0.0, unit, what)
+        self.hinge_x_end = 470.0
         self.scalar("eta", C.input, 0.0, "m", "Surface elevation at the hull")
         self.scalar("eta_rate", C.input, 0.0, "m/s", "Rate of the surface elevation at the hull")
         n = self.n_strips
@@ -93,6 +102,8 @@ class TlpHull(TlpSlave):
         self.hinge_x = 470.0
         for name, i, j, unit in _COMPLIANCE + _COMPLIANCE_V:
             self.scalar(name, C.output, 0.0, unit, f"Step compliance of the hinge state, row {i}, column {j}")
+        for name, i, j, unit in _IMPEDANCE:
+            self.scalar(name, C.output, 0.0, unit, "prescribed mode: d(step-average force on the tendon)/d(end state)")
         self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))
         self.array("strip", "y", "_strip_y", C.output, "m", "Surge of the strip centre", np.zeros(n))
         self.model = None
@@ -125,6 +136,8 @@ class TlpHull(TlpSlave):
         self.reaction_fx, self.reaction_fy = map(float, m.reaction)
         self.kinetic_energy = m.kinetic_energy()
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float) for a in m.strip_positions(self.eta))
+        for name, i, j, _ in _IMPEDANCE:
+            setattr(self, name, float(m.impedance[i, j]))
         if compliance is not None:
             for name, i, j, _ in _COMPLIANCE:
                 setattr(self, name, float(compliance.position[i, j]))
@@ -135,7 +148,7 @@ class TlpHull(TlpSlave):
         try:
             props = self._props()
             mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
-            check_choice("hinge_mode", self.hinge_mode, ("free", "fixed"))
+            check_choice("hinge_mode", self.hinge_mode, ("free", "fixed", "prescribed"))
             pitch = self.initial_pitch
             if mode == "equilibrium":
                 pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
@@ -149,7 +162,8 @@ class TlpHull(TlpSlave):
         saved = self.model.get_state()
         try:
             self.model.t = current_time
-            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time))
+            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time),
+                                   (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
             self._history.record(current_time, self._du, self._dw)
             self._publish(c)
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
@@ -161,12 +175,14 @@ class TlpHull(TlpSlave):
         names = [n for n, *_ in _COMPLIANCE + _COMPLIANCE_V]
         return {"model": self.model.get_state() if self.model is not None else None,
                 "inputs": (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, self._u.copy(), self._w.copy(),
-                           self._du.copy(), self._dw.copy()),
+                           self._du.copy(), self._dw.copy(), self.hinge_x_end, self.hinge_y_end,
+                           self.hinge_vx_end, self.hinge_vy_end),
                 "compliance": {n: getattr(self, n) for n in names},
                 "history": self._history.get_state()}
 
     def _set_fmu_state(self, state):
-        self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, u, w, du, dw = state["inputs"]
+        (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, u, w, du, dw, self.hinge_x_end, self.hinge_y_end,
+         self.hinge_vx_end, self.hinge_vy_end) = state["inputs"]
         self._u, self._w, self._du, self._dw = (np.array(a) for a in (u, w, du, dw))
         if state["model"] is not None:
             self.model.restore(state["model"])
