@@ -1,6 +1,8 @@
 """FMU-backed bodies for the coupling algorithms: the hull and the tendon seen through FMI only."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from orchestrator.coupling import Body, MotionBody
@@ -25,24 +27,33 @@ class FmuForceBody(Body):
         self._vin = slave.vrs(["hinge_fx", "hinge_fy"])
         self.extra = list(extra)
         self._vout = slave.vrs(_MOTION + _COMPLIANCE + self.extra)
-        self.last = {}
         self.steps = 0
+        self.time = 0.0   # wall time spent in this FMU's calls [s]
 
     def save(self):
-        return self.slave.get_state()
+        t0 = time.perf_counter()
+        st = self.slave.get_state()
+        self.time += time.perf_counter() - t0
+        return st
 
     def restore(self, state):
+        t0 = time.perf_counter()
         self.slave.set_state(state)
+        self.time += time.perf_counter() - t0
 
     def free(self, state):
+        t0 = time.perf_counter()
         self.slave.free_state(state)
+        self.time += time.perf_counter() - t0
 
     def step(self, t, h, lam):
+        t0 = time.perf_counter()
         self.slave.set_real(self._vin, lam)
         self.slave.do_step(t, h)
         self.steps += 1
         o = self.slave.get_real(self._vout)
         self._out = o
+        self.time += time.perf_counter() - t0
         return o[0:2], o[2:4], o[4:8].reshape(2, 2), o[8:12].reshape(2, 2)
 
     def read_extra(self) -> dict:
@@ -61,21 +72,31 @@ class FmuMotionBody(MotionBody):
         self.extra = list(extra)
         self._vout = slave.vrs(["reaction_fx", "reaction_fy"] + _IMPEDANCE + self.extra)
         self._extra = np.zeros(len(self.extra))
+        self.time = 0.0
 
     def save(self):
-        return self.slave.get_state()
+        t0 = time.perf_counter()
+        st = self.slave.get_state()
+        self.time += time.perf_counter() - t0
+        return st
 
     def restore(self, state):
+        t0 = time.perf_counter()
         self.slave.set_state(state)
+        self.time += time.perf_counter() - t0
 
     def free(self, state):
+        t0 = time.perf_counter()
         self.slave.free_state(state)
+        self.time += time.perf_counter() - t0
 
     def step_motion(self, t, h, end_state):
+        t0 = time.perf_counter()
         self.slave.set_real(self._vin, end_state)
         self.slave.do_step(t, h)
         o = self.slave.get_real(self._vout)
         self._extra = o[10:]
+        self.time += time.perf_counter() - t0
         return o[0:2], o[2:10].reshape(2, 4)
 
     def read_extra(self) -> dict:

@@ -156,7 +156,9 @@ class MotionForceNewton(CouplingAlgorithm):
     step the hull along a path to that end state, which gives the
     step-average hinge force R and the impedance Z = dR/dS; the residual
     r = R - lam and its Jacobian Z dS/dlam - I give the corrected force;
-    restore both and step again (``iterations`` times). The joint's motion
+    restore both and step again, until the force residual is below
+    ``rel_tol`` of the force or after ``iterations`` correctors (the hull's
+    impedance is an approximate Newton matrix: a heavy hull needs 2 to 4). The joint's motion
     matches by construction (the hull follows the tendon); what is left is
     a force residual |R - lam|. With ``iterations = 0`` it is the explicit
     exchange "hull receives motion, tendon receives force" of COUPLING.md
@@ -166,11 +168,11 @@ class MotionForceNewton(CouplingAlgorithm):
 
     name = "newton-motion-force"
 
-    def __init__(self, a: MotionBody, b: Body, lam0, beta=0.5, iterations: int = 1, tol: float = 0.0,
+    def __init__(self, a: MotionBody, b: Body, lam0, beta=0.5, iterations: int = 5, rel_tol: float = 1e-6,
                  extrapolate=True):
         super().__init__(a, b, lam0, beta, extrapolate)
         self.iterations = int(iterations)
-        self.tol = float(tol)
+        self.rel_tol = float(rel_tol)
 
     def _step_impl(self, t, h):
         sa, sb = self.a.save(), self.b.save()
@@ -182,7 +184,7 @@ class MotionForceNewton(CouplingAlgorithm):
             done = 0
             for k in range(self.iterations):
                 r = R - lam
-                if self.tol > 0 and np.linalg.norm(r) <= self.tol:
+                if np.linalg.norm(r) <= self.rel_tol * max(np.linalg.norm(lam), 1.0):
                     break
                 dS = np.vstack([Cx, Cv])          # 4 x 2
                 J = Z @ dS - np.eye(2)
@@ -210,8 +212,8 @@ class ExplicitMotionForce(MotionForceNewton):
 
     name = "explicit-hull-motion"
 
-    def __init__(self, a, b, lam0, beta=0.5, iterations: int = 0, tol: float = 0.0, extrapolate=False):
-        super().__init__(a, b, lam0, beta, 0, tol, False)
+    def __init__(self, a, b, lam0, beta=0.5, iterations: int = 0, rel_tol: float = 0.0, extrapolate=False):
+        super().__init__(a, b, lam0, beta, 0, 0.0, False)
 
 
 ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}

@@ -104,7 +104,7 @@ class CoSimulation:
         self.out_dir = Path(out_dir) if out_dir is not None else None
         self.progress_enabled = progress
         self.label = label or f"{scenario.name} {scenario['tendon']['model']}"
-        self.timing = {"waves": 0.0, "hull": 0.0, "tendon": 0.0, "master": 0.0}
+        self.timing = {"waves": 0.0, "hull": 0.0, "tendon": 0.0, "coupling": 0.0, "master": 0.0}
 
     # ------------------------------------------------------------------ set-up
     def _open(self):
@@ -211,7 +211,7 @@ class CoSimulation:
         t_wall0 = time.perf_counter()
         recorder = None
         t_now = 0.0
-        diag = {"residual_unit": "", "max_joint_residual_m_s": 0.0, "rms_joint_residual_m_s": 0.0, "max_gap_m": 0.0,
+        diag = {"residual_unit": "", "max_coupling_residual": 0.0, "rms_coupling_residual": 0.0, "max_gap_m": 0.0,
                 "energy_residual_sum_J": 0.0, "energy_residual_abs_sum_J": 0.0, "corrector_iterations": 0,
                 "macro_steps": 0}
         status, message = "completed", ""
@@ -228,8 +228,10 @@ class CoSimulation:
             hull_extra = ["hinge_x", "hinge_y", "pitch", "cm_y"]
             hull_body = FmuMotionBody(self.hull, extra=hull_extra) if motion else FmuForceBody(self.hull, hull_extra)
             tendon_body = FmuForceBody(self.tendon, extra=["probe_y", "setdown"])
-            algo = make_algorithm(run["coupling"], hull_body, tendon_body, lam0,
-                                  beta=run["coupling_beta"], iterations=run["coupling_iterations"])
+            options = {"beta": run["coupling_beta"], "iterations": run["coupling_iterations"]}
+            if motion:
+                options["rel_tol"] = run["coupling_rel_tol"]
+            algo = make_algorithm(run["coupling"], hull_body, tendon_body, lam0, **options)
             if self.out_dir is not None:
                 self.out_dir.mkdir(parents=True, exist_ok=True)
                 recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
@@ -261,9 +263,9 @@ class CoSimulation:
                 c3 = clock()
                 self.timing["master"] += (c1 - c0)
                 self.timing["waves"] += (c3 - c2)
-                self.timing["bodies"] = self.timing.get("bodies", 0.0) + (c2 - c1)
+                self.timing["coupling"] += (c2 - c1)
                 t_now = (n + 1) * H
-                diag["max_joint_residual_m_s"] = max(diag["max_joint_residual_m_s"], rep.residual)
+                diag["max_coupling_residual"] = max(diag["max_coupling_residual"], rep.residual)
                 diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
                 diag["energy_residual_sum_J"] += rep.energy_residual
                 diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
@@ -284,12 +286,17 @@ class CoSimulation:
                 progress.update(t_now)
             diag["macro_steps"] = n_steps
             diag["residual_unit"] = "N (force residual |R - lam|)" if motion else "m/s (joint residual |g|)"
-            diag["rms_joint_residual_m_s"] = math.sqrt(res2 / max(n_steps, 1))
+            diag["rms_coupling_residual"] = math.sqrt(res2 / max(n_steps, 1))
             progress.update(t_now, force=True)
             progress.done()
         except FmuError as exc:
             status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
         finally:
+            if "hull_body" in locals():
+                self.timing["hull"] = hull_body.time
+                self.timing["tendon"] = tendon_body.time
+                # what the coupling loop spent outside the two FMUs is the master's
+                self.timing["master"] += self.timing.pop("coupling") - hull_body.time - tendon_body.time
             if recorder:
                 recorder.close()
             for s in self.slaves.values():

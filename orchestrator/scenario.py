@@ -43,7 +43,8 @@ DEFAULTS = {
               "omega_max": 2 * math.pi, "depth": 500.0, "g": 9.81, "seed": 1, "stretching": "wheeler",
               "frequency_rule": "median", "ramp_time": 20.0},
     "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
-            "coupling": "newton-motion-force", "coupling_iterations": 1, "coupling_beta": 0.5,
+            "coupling": "newton-motion-force", "coupling_iterations": 5, "coupling_rel_tol": 1e-6,
+            "coupling_beta": 0.5,
             "initial_offset": 0.0, "displaced_kinematics": False},
     "build": {"tendon_nodes": 50, "hull_strips": 10},
 }
@@ -129,8 +130,9 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("run.macro_step", r["macro_step"], 0.0, 10.0, lo_open=True, unit="s")
         check_range("run.output_interval", r["output_interval"], r["macro_step"], unit="s")
         check_choice("run.forcing", r["forcing"], FORCING)
-        check_int("run.coupling_iterations", r["coupling_iterations"], 1, 50)
+        check_int("run.coupling_iterations", r["coupling_iterations"], 0, 50)
         check_range("run.coupling_beta", r["coupling_beta"], 0.0, 2.0)
+        check_range("run.coupling_rel_tol", r["coupling_rel_tol"], 0.0, 1.0)
         check_int("build.tendon_nodes", d["build"]["tendon_nodes"], 2, 2000)
         check_int("build.hull_strips", d["build"]["hull_strips"], 1, 1000)
         if abs(w["depth"] - d["hull"]["water_depth"]) > 1e-9:

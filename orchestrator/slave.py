@@ -76,6 +76,7 @@ class Slave:
         self._callbacks = cb  # keep alive while the FMU may call back
         self._states: list = []
         self._fatal = False
+        self._initialized = False
         self._instantiated = False
         self._call("instantiate", callbacks=cb, loggingOn=True)
         self._instantiated = True
@@ -151,6 +152,7 @@ class Slave:
         if parameters:
             self.set(parameters)
         self._call("enterInitializationMode")
+        self._initialized = True
         if inputs:
             self.set(inputs)
         self._call("exitInitializationMode")
@@ -171,7 +173,12 @@ class Slave:
         self._call("freeFMUstate", state)
 
     def close(self):
-        """Free states and the instance (skipped after a fatal status, as FMI requires), remove the unzip folder."""
+        """Free states and the instance (skipped after a fatal status, as FMI requires), remove the unzip folder.
+
+        The shared library stays loaded: fmpy's ``freeInstance`` also unloads it, and unloading a
+        pythonfmu library whose Python objects and interpreter thread outlive it corrupts the heap
+        (the process aborts at exit with "corrupted double-linked list").
+        """
         try:
             if self._instantiated and not self._fatal:
                 for s in list(self._states):
@@ -179,11 +186,12 @@ class Slave:
                         self.free_state(s)
                     except FmuError:
                         pass
-                try:
-                    self._fmu.terminate()
-                except FMICallException:
-                    pass
-                self._fmu.freeInstance()
+                if self._initialized:
+                    try:
+                        self._fmu.terminate()
+                    except FMICallException:
+                        pass
+                self._fmu.fmi2FreeInstance(self._fmu.component)
             self._instantiated = False
         finally:
             if self._own_dir:

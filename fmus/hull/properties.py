@@ -21,7 +21,8 @@ class HullProperties:
     mass : M [kg] (Case 1: 453; Case 2: 4.53e6)
     inertia_cm : Jcm, pitch moment of inertia about the centre of mass [kg m2] (171; Case 2 1.71e6)
     cm_height : a, centre of mass above the hinge along the axis [m] (LH/2 = 25)
-    volume_factor : f_V, factor on the submerged volume (paper section 6: 0.25)
+    volume_factor : f_V, factor on the submerged volume (paper section 6: 0.25); in (0, 10], above 1
+        for a hull that displaces more than its column (pontoons)
     water_depth : d, mean water level above the sea floor [m] (500)
     water_density : [kg/m3] (1025); g [m/s2] (9.81)
     CD, CM : Morison drag and inertia coefficients on the column [-] (1.0, 2.0)
@@ -61,7 +62,7 @@ class HullProperties:
         check_range("mass", self.mass, 0.0, lo_open=True, unit="kg")
         check_range("inertia_cm", self.inertia_cm, 0.0, lo_open=True, unit="kg.m2")
         check_range("cm_height", self.cm_height, 0.0, self.length, unit="m")
-        check_range("volume_factor", self.volume_factor, 0.0, 1.0, lo_open=True)
+        check_range("volume_factor", self.volume_factor, 0.0, 10.0, lo_open=True)
         check_range("water_depth", self.water_depth, 0.0, lo_open=True, unit="m")
         check_range("water_density", self.water_density, 0.0, lo_open=True, unit="kg/m3")
         check_range("g", self.g, 0.0, lo_open=True, unit="m/s2")

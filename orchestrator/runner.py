@@ -1,0 +1,100 @@
+"""Run a scenario end to end: make sure the FMUs exist, run the co-simulation or the monolithic reference,
+write the result folder (``timeseries.csv``, ``run.json``)."""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+from fmus.common.checks import ModelAssumptionError
+from orchestrator import build as _build
+from orchestrator.master import COLUMNS, CoSimulation, RunResult, write_run_json
+from orchestrator.recorder import CsvRecorder, Progress
+
+__all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths"]
+
+_FILES = {"waves": "TlpWaves.fmu", "hull": "TlpHull.fmu", "beam": "TlpTendonBeam.fmu", "spring": "TlpTendonSpring.fmu"}
+
+
+def build_dir_for(config: _build.BuildConfig, base: Path = Path("build")) -> Path:
+    if config == _build.BuildConfig():
+        return base / "fmus"
+    return base / f"fmus-n{config.tendon_nodes}-s{config.hull_strips}"
+
+
+def ensure_fmus(config: _build.BuildConfig, base: Path = Path("build"), log=print) -> Path:
+    """The folder of FMUs built for ``config``; (re)built when missing or older than the sources."""
+    out = build_dir_for(config, Path(base))
+    if _build.needs_build(out, config):
+        log(f"building FMUs for {config.tendon_nodes} tendon nodes and {config.hull_strips} hull strips in {out}")
+        _build.build_all(out, config, log=log)
+    return out
+
+
+def fmu_paths(fmu_dir: Path, tendon_model: str) -> dict:
+    d = Path(fmu_dir)
+    paths = {"waves": d / _FILES["waves"], "hull": d / _FILES["hull"], "tendon": d / _FILES[tendon_model]}
+    for k, p in paths.items():
+        if not p.is_file():
+            raise FileNotFoundError(f"{k} FMU not found: {p} (build it with 'tlp-cosim build --out {d}')")
+    return paths
+
+
+def default_out_dir(sc, solver: str) -> Path:
+    w, r, t = sc["waves"], sc["run"], sc["tendon"]
+    tag = "mono" if solver == "monolithic" else t["model"]
+    return Path("results") / f"{sc.name}_{tag}_{r['forcing']}_hs{w['Hs']:g}_seed{w['seed']}"
+
+
+def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | None = None) -> RunResult:
+    from orchestrator.monolithic import MonolithicTLP
+    r = sc["run"]
+    model = MonolithicTLP.from_scenario(sc, dt=dt)
+    n = int(round(r["duration"] / model.dt))
+    every = max(1, int(round(r["output_interval"] / model.dt)))
+    rec = None
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        rec = CsvRecorder(out_dir / "timeseries.csv", COLUMNS)
+    zero = {c: 0.0 for c in COLUMNS}
+
+    def row():
+        o = model.outputs()
+        cm = o["hull_surge_m"] + sc["hull"]["cm_height"] * math.sin(o["hull_pitch_rad"])
+        return {**zero, **o, "hull_cm_surge_m": cm, "setdown_m": -o["hull_heave_m"]}
+
+    t0 = time.perf_counter()
+    prog = Progress(f"{sc.name} monolithic", n * model.dt, enabled=progress)
+    status, message = "completed", ""
+    try:
+        if rec:
+            rec.write(row())
+        for k in range(n):
+            model.step()
+            if rec and (k + 1) % every == 0:
+                rec.write(row())
+            prog.update(model.t)
+        prog.update(model.t, force=True)
+        prog.done()
+    except ModelAssumptionError as exc:
+        status, message = "failed", f"run stopped at t = {model.t:g} s: {exc}"
+    finally:
+        if rec:
+            rec.close()
+    res = RunResult(status, out_dir, model.t, time.perf_counter() - t0, message, {"dt_s": model.dt}, {})
+    if out_dir is not None:
+        write_run_json(out_dir / "run.json", sc, res, {"solver": "monolithic"})
+    return res
+
+
+def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress: bool = True,
+                 build_base: Path = Path("build"), log=print) -> RunResult:
+    """Run ``sc`` with ``solver`` ('cosim' or 'monolithic'); write to ``out_dir`` (None: nothing written)."""
+    out = Path(out_dir) if out_dir is not None else None
+    if solver == "monolithic":
+        return run_monolithic(sc, out, progress)
+    if solver != "cosim":
+        raise ValueError(f"unknown solver {solver!r}: choose 'cosim' or 'monolithic'")
+    cfg = _build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"])
+    d = Path(fmu_dir) if fmu_dir is not None else ensure_fmus(cfg, build_base, log=log)
+    return CoSimulation(sc, fmu_paths(d, sc["tendon"]["model"]), out, progress=progress).run()

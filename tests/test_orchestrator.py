@@ -1,0 +1,217 @@
+"""The co-simulation master through the built FMUs: against the monolithic reference, across hull masses,
+with both tendon models, and with bad input."""
+import functools
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from orchestrator.build import BuildConfig, build_all
+from orchestrator.master import CoSimulation
+from orchestrator.monolithic import MonolithicTLP
+from orchestrator.runner import fmu_paths, run_scenario
+from orchestrator.scenario import load_scenario
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(built_fmus):
+    return built_fmus["waves"].parent
+
+
+def read(out):
+    return np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+
+
+@functools.lru_cache(maxsize=None)
+def reference(case, Hs, duration, dt, overrides=()):
+    """Monolithic hull surge, sampled every 0.1 s from 0.1 s."""
+    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration},
+                                             **{k: dict(v) for k, v in overrides}})
+    m = MonolithicTLP.from_scenario(sc, dt=dt)
+    every = int(round(0.1 / dt))
+    out = []
+    for k in range(int(round(duration / dt))):
+        m.step()
+        if (k + 1) % every == 0:
+            out.append(m.outputs()["hull_surge_m"])
+    return np.array(out)
+
+
+def cosim_surge(sc, fmu_dir, tmp_path, tag):
+    out = tmp_path / tag
+    res = CoSimulation(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), out, progress=False).run()
+    assert res.status == "completed", res.message
+    d = read(out)
+    every = int(round(0.1 / sc["run"]["output_interval"]))
+    return d["hull_surge_m"][every::every], res
+
+
+def rel_rms_error(a, ref):
+    n = min(a.size, ref.size)
+    return float(np.sqrt(np.mean((a[:n] - ref[:n]) ** 2)) / np.sqrt(np.mean(ref[:n] ** 2)))
+
+
+CASES = [("case1", 9.0), ("case2", 4.5)]   # Case 2 at Hs 9 m floods its hull top within 160 s (docs)
+
+
+@pytest.mark.parametrize("case,Hs", CASES)
+def test_cosimulation_converges_to_monolithic_as_macro_step_shrinks(case, Hs, fmu_dir, tmp_path):
+    T = 60.0
+    ref = reference(case, Hs, T, 0.005)
+    errs = []
+    Hs_macro = (0.1, 0.05, 0.025)
+    for H in Hs_macro:
+        sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs},
+                                                 "run": {"duration": T, "macro_step": H, "output_interval": 0.1}})
+        y, _ = cosim_surge(sc, fmu_dir, tmp_path, f"{case}_{H}")
+        errs.append(rel_rms_error(y, ref))
+    order = math.log(errs[0] / errs[2]) / math.log(4)
+    print(f"\n{case}: relative RMS error of hull surge vs H = {Hs_macro}: {errs}; observed order {order:.2f}")
+    assert errs[0] > errs[1] > errs[2]
+    # first order at least over the range (the hinge force is held over each step); the finest steps
+    # approach a floor of a few 0.1 % (docs/coupling.md)
+    assert order > 0.9
+    assert errs[1] < 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case,Hs", CASES)
+def test_default_step_rms_error_over_600_s_below_one_percent(case, Hs, fmu_dir, tmp_path):
+    T = 600.0
+    # the reference at 0.01 s is within 0.11 % (Case 1) and 0.35 % (Case 2) of its own 0.005 s run
+    ref = reference(case, Hs, T, 0.01)
+    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": T, "output_interval": 0.1}})
+    y, res = cosim_surge(sc, fmu_dir, tmp_path, case)
+    err = rel_rms_error(y, ref)
+    print(f"\n{case} Hs {Hs}: RMS error of hull surge over 600 s at H = 0.05 s: {100 * err:.3f} % of the reference RMS")
+    assert err < 0.01
+
+
+def sweep_overrides(M):
+    """A hull of mass M with the paper's radius of gyration (0.614 m), its centre of mass 10 m above the
+    hinge, and the buoyancy that keeps the top tension at 60 MN (volume factor up to 5), released from a
+    2 m offset in still water. In waves the heaviest hulls leave the model's range whatever the coupling
+    (the monolithic reference slackens the tendon too: with an inextensible tendon the hull's heave
+    inertia follows the setdown, and 1e8 kg swings the tension from 0.7 to 166 MN at Hs 1.5 m), so the
+    free vibration is where the coupling, and only the coupling, is tested."""
+    rho_g_V = 1025 * 9.81 * math.pi * 15.0**2 * 30.0
+    return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0,
+                     "volume_factor": (M * 9.81 + 6.0e7) / rho_g_V,
+                     # the reference integrates with the trapezoidal rule: so does the hull here
+                     "hht_alpha": 0.0}}
+
+
+SWEEP_RUN = {"forcing": "none", "initial_offset": 2.0}
+
+
+@pytest.mark.parametrize("M", [1e2, 1e4, 1e6, 1e8])
+def test_mass_sweep_stays_bounded_and_close_to_reference(M, fmu_dir, tmp_path):
+    T = 30.0
+    ov = sweep_overrides(M)
+    sc = load_scenario("case1").with_overrides({**ov, "run": {"duration": T, "output_interval": 0.1, **SWEEP_RUN}})
+    y, res = cosim_surge(sc, fmu_dir, tmp_path, f"m{M:g}")
+    # the reference at the co-simulation's own step (0.05 s, one substep in each FMU): a free vibration
+    # accumulates the integrators' phase error ((omega dt)^2/12 per period), which is not the coupling's
+    ref = reference("case1", 9.0, T, 0.05, tuple((k, tuple(v.items())) for k, v in {**ov, "run": SWEEP_RUN}.items()))
+    err = rel_rms_error(y, ref)
+    print(f"\nM = {M:g} kg: relative RMS error {err:.4f}")
+    assert np.all(np.isfinite(y)) and np.max(np.abs(y)) < 100.0
+    # the coupling holds the force over the step: first order, largest (3.3 % at H = 0.05 s, 1.7 % at
+    # 0.025 s) where the hull's mass is near what the tendon top presents (1e6 kg); docs/coupling.md
+    assert err < 0.05
+
+
+@pytest.mark.parametrize("M,H,stable", [(1e2, 0.01, True), (1e2, 0.05, False), (1e8, 0.05, False),
+                                         (1e8, 0.01, False)])
+def test_explicit_hull_receives_motion_fails_where_its_loop_gain_exceeds_one(M, H, stable, fmu_dir, tmp_path):
+    """The explicit exchange "hull receives motion, tendon receives force" holds the hull's reaction for
+    a step. Its loop gain is the hull's step impedance times the tendon top's step compliance. For a
+    heavy hull (COUPLING.md) the impedance is its inertia, M / H^2, against a compliance ~ H / sqrt(T m):
+    the gain grows as H shrinks and the scheme diverges at every step. For the light hull the impedance
+    is the pitch-buoyancy stiffness seen at the hinge (4.6 MN/m here), which COUPLING.md's point-mass
+    picture leaves out: gain 1.6 at H = 0.05 s, below one at 0.01 s, where it holds."""
+    ov = sweep_overrides(M)
+    sc = load_scenario("case1").with_overrides({**ov, "run": {"duration": 10.0, "macro_step": H,
+                                                              "output_interval": 0.1,
+                                                              "coupling": "explicit-hull-motion", **SWEEP_RUN}})
+    out = tmp_path / f"explicit{M:g}_{H}"
+    res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), out, progress=False).run()
+    d = read(out)
+    blew_up = res.status != "completed" or not np.all(np.isfinite(d["hull_surge_m"])) \
+        or np.max(np.abs(d["hull_surge_m"])) > 10.0
+    assert blew_up != stable, (res.status, res.message[:200])
+
+
+def test_force_force_ijcsa_is_stable_for_the_heavy_hull(fmu_dir, tmp_path):
+    sc = load_scenario("case2").with_overrides({"waves": {"Hs": 4.5}, "run": {"duration": 20.0, "coupling": "ijcsa"}})
+    y, res = cosim_surge(sc, fmu_dir, tmp_path, "ijcsa2")
+    ref = reference("case2", 4.5, 20.0, 0.01)
+    assert rel_rms_error(y, ref) < 0.05
+
+
+def test_swapping_tendon_models_changes_only_the_tendon(fmu_dir, tmp_path):
+    outs = {}
+    for model in ("beam", "spring"):
+        sc = load_scenario("case2").with_overrides({"tendon": {"model": model}, "waves": {"Hs": 4.5},
+                                                    "run": {"duration": 10.0}})
+        res = run_scenario(sc, tmp_path / model, fmu_dir=fmu_dir, progress=False)
+        assert res.status == "completed", res.message
+        outs[model] = (read(tmp_path / model), json.loads((tmp_path / model / "run.json").read_text()))
+    (db, jb), (ds, js) = outs["beam"], outs["spring"]
+    assert np.array_equal(db["eta_m"], ds["eta_m"]) and np.any(db["eta_m"] != 0)
+    assert jb["scenario"]["hull"] == js["scenario"]["hull"] and jb["scenario"]["waves"] == js["scenario"]["waves"]
+    assert jb["fmus"]["waves"] == js["fmus"]["waves"] and jb["fmus"]["hull"] == js["fmus"]["hull"]
+    assert jb["fmus"]["tendon"] != js["fmus"]["tendon"]
+    # and the responses do differ: the spring has neither mass nor wave loads
+    assert not np.allclose(db["hull_surge_m"], ds["hull_surge_m"])
+
+
+def test_failed_run_keeps_its_rows_and_says_where(fmu_dir, tmp_path):
+    sc = load_scenario("case2").with_overrides({"waves": {"Hs": 15.0, "ramp_time": 5.0}, "run": {"duration": 300.0}})
+    res = run_scenario(sc, tmp_path / "fail", fmu_dir=fmu_dir, progress=False)
+    assert res.status == "failed"
+    assert "run stopped at t = " in res.message and "hull" in res.message
+    d = read(tmp_path / "fail")
+    assert d["time_s"][-1] <= res.end_time + 1e-9 and d["time_s"][-1] > 1.0
+    doc = json.loads((tmp_path / "fail" / "run.json").read_text())
+    assert doc["status"] == "failed" and doc["end_time_s"] == pytest.approx(res.end_time)
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def misfit_dir(tmp_path_factory, fmu_dir):
+    """Waves built for other station counts beside the default hull and tendon."""
+    d = tmp_path_factory.mktemp("misfit")
+    build_all(d, BuildConfig(tendon_nodes=20, hull_strips=10), only={"waves"}, log=lambda *_: None)
+    for name in ("TlpHull.fmu", "TlpTendonBeam.fmu"):
+        (d / name).write_bytes((fmu_dir / name).read_bytes())
+    return d
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["run", "case9"], "unknown scenario 'case9'"),
+    (["run", "{toml}"], "malformed TOML"),
+    (["run", "case1", "--hs", "-2"], "waves.Hs = -2.0 m is out of range"),
+    (["run", "{unknown_key}"], "unknown key hull.colour"),
+    (["run", "case1", "--fmu-dir", "{misfit}"], "FMUs do not fit: the waves FMU has 30 stations"),
+    (["run", "case1", "--fmu-dir", "{empty}"], "waves FMU not found"),
+])
+def test_bad_input_gives_one_line_error_and_nonzero_exit(args, expect, tmp_path, misfit_dir):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[hull\nmass = 3")
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text("[hull]\ncolour = 'red'\n")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    args = [a.format(toml=bad, unknown_key=unknown, misfit=misfit_dir, empty=empty) for a in args]
+    r = cli(*args, "--duration", "1", "--quiet", "--out", str(tmp_path / "out"))
+    assert r.returncode != 0
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, repr(r.stderr)
+    assert "Traceback" not in r.stderr and expect in lines[0], lines[0]
