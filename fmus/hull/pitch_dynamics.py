@@ -94,6 +94,7 @@ class RigidHull:
         self.reaction = np.zeros(2)         # with a fixed hinge: force the hinge takes (on the tendon)
         self.max_newton = 10
         self.newton_tol = 1e-10
+        self.last = None   # end-of-step evaluation (hydrostatics, forces, fluid part, mass matrix)
 
     # ------------------------------------------------------------------ model
     def mass_matrix(self, q, submerged_length: float) -> np.ndarray:
@@ -147,7 +148,7 @@ class RigidHull:
     def get_state(self) -> dict:
         return {"t": self.t, "q": self.q.copy(), "qd": self.qd.copy(), "qdd": self.qdd.copy(),
                 "top_force": self.top_force.copy(), "reaction": self.reaction.copy(),
-                "impedance": self.impedance.copy()}
+                "impedance": self.impedance.copy(), "last": self.last}
 
     def restore(self, st: dict):
         self.t = float(st["t"])
@@ -155,6 +156,7 @@ class RigidHull:
         self.top_force = np.array(st["top_force"], dtype=float)
         self.reaction = np.array(st["reaction"], dtype=float)
         self.impedance = np.array(st["impedance"], dtype=float)
+        self.last = st.get("last")
 
     # ------------------------------------------------------------------ dynamics
     def _stiffness(self, q, qd, eta, kin, Q0=None):
@@ -250,7 +252,10 @@ class RigidHull:
                 R = M1 @ a1 - (1 + alpha) * (Q1 + Qh) + alpha * Qn
                 J = M1 + (1 + alpha) * (beta * dt * dt * K - gamma * dt * dQ1)
                 da = np.zeros(3)
-                da[free] = np.linalg.solve(J[np.ix_(free, free)], -R[free])
+                if mode == "free":
+                    da = np.linalg.solve(J, -R)
+                else:
+                    da[2] = -R[2] / J[2, 2]
                 a1 = a1 + da
                 if np.max(np.abs(da)) <= self.newton_tol * (np.max(np.abs(a1)) + 1e-12):
                     break
@@ -297,9 +302,13 @@ class RigidHull:
             q, qd, a = q1, qd1, a1
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
             raise ModelAssumptionError("hull state is no longer finite", time=self.t + dt_macro, where="hull")
-        hs = hydrostatics(p, q[0], q[2], sea.at(dt_macro)[0])
+        eta_end, kin_end = sea.at(dt_macro)
+        Qlast, _, hs, Qf_last = self.forces(q, qd, eta_end, kin_end)
         check_submergence(p, hs, q[2], self.t + dt_macro)
         self.q, self.qd, self.qdd = q, qd, a
+        # what the outputs need at the step's end, evaluated once
+        self.last = {"hydrostatics": hs, "forces": Qlast, "fluid": Qf_last,
+                     "mass": self.mass_matrix(q, hs.submerged_length), "eta": eta_end}
         self.t += dt_macro
         if mode == "fixed":
             Qend = Qn - Qh
@@ -317,10 +326,12 @@ class RigidHull:
             self.top_force = f
         return StepCompliance(position=sq[:2].copy(), velocity=sp[:2].copy())
 
-    def tension_demand(self, eta: float = 0.0, kin: StripKinematics | None = None) -> float:
+    def tension_demand(self, eta: float = 0.0, kin: StripKinematics | None = None, Q=None) -> float:
         """Vertical force [N] the hull would pull the tendon up with if its hinge stood still:
-        Fb - M g + F_fl,x + M a cos(phi) phi'^2 + (M a sin phi) phi'' (paper eq. 30 with Lx'' = 0)."""
+        Fb - M g + F_fl,x + M a cos(phi) phi'^2 + (M a sin phi) phi'' (paper eq. 30 with Lx'' = 0).
+        ``Q``: the generalised forces at the current state, if already known."""
         p = self.props
-        kin = kin if kin is not None else StripKinematics.still(p.n_strips)
-        Q, _, _, _ = self.forces(self.q, self.qd, eta, kin)
+        if Q is None:
+            kin = kin if kin is not None else StripKinematics.still(p.n_strips)
+            Q = self.forces(self.q, self.qd, eta, kin)[0]
         return float(Q[0] + p.mass * p.cm_height * math.sin(self.q[2]) * self.qdd[2])

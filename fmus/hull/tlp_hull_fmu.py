@@ -16,7 +16,7 @@ from pythonfmu import Fmi2Causality
 from fmus.common.checks import check_choice
 from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.input_rates import InputHistory
-from fmus.hull.column_loads import StripKinematics, column_loads
+from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
@@ -127,15 +127,20 @@ class TlpHull(TlpSlave):
         self.hinge_x, self.hinge_y, self.pitch = map(float, m.q)
         self.hinge_vx, self.hinge_vy, self.pitch_rate = map(float, m.qd)
         self.cm_x, self.cm_y = map(float, m.centre_of_mass())
-        kin = StripKinematics(self._u, self._w, self._du, self._dw)
-        hs = m.hydrostatics(self.eta)
+        last = m.last
+        if last is None:   # before the first step: evaluate at the initial state
+            kin = StripKinematics(self._u, self._w, self._du, self._dw)
+            Q, _, hs, Qf = m.forces(m.q, m.qd, self.eta, kin)
+            last = {"hydrostatics": hs, "forces": Q, "fluid": Qf,
+                    "mass": m.mass_matrix(m.q, hs.submerged_length), "eta": self.eta}
+        hs = last["hydrostatics"]
         self.buoyancy, self.submerged_length = hs.buoyancy, hs.submerged_length
-        Qf, _ = column_loads(m.props, m.q, m.qd, hs.submerged_length, kin)
-        self.fluid_fx, self.fluid_fy, self.fluid_moment = float(Qf[0]), float(Qf[1]), float(Qf[2])
-        self.tension_demand = m.tension_demand(self.eta, kin)
+        self.fluid_fx, self.fluid_fy, self.fluid_moment = map(float, last["fluid"])
+        self.tension_demand = m.tension_demand(Q=last["forces"])
         self.reaction_fx, self.reaction_fy = map(float, m.reaction)
-        self.kinetic_energy = m.kinetic_energy()
-        self._strip_x, self._strip_y = (np.asarray(a, dtype=float) for a in m.strip_positions(self.eta))
+        self.kinetic_energy = float(0.5 * m.qd @ last["mass"] @ m.qd)
+        self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
+                                        for a in strip_positions(m.q, m.props.n_strips, hs.submerged_length))
         for name, i, j, _ in _IMPEDANCE:
             setattr(self, name, float(m.impedance[i, j]))
         if compliance is not None:
