@@ -20,12 +20,11 @@ every step at the nodes' and strips' positions at the step's start.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from fmus.common.checks import ModelAssumptionError
-from fmus.hull.column_loads import StripKinematics, column_loads, strip_positions
+from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence, hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull

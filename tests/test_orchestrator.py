@@ -80,13 +80,15 @@ def test_cosimulation_converges_to_monolithic_as_macro_step_shrinks(case, Hs, fm
 @pytest.mark.slow
 @pytest.mark.parametrize("case,Hs", CASES)
 def test_default_step_rms_error_over_600_s_below_one_percent(case, Hs, fmu_dir, tmp_path):
+    """Against the converged monolithic reference (0.01 s, within 0.11 % and 0.35 % of its 0.005 s run).
+    The FMUs' default substep (0.01 s) matters here: with 0.05 s the lightly damped resonant response
+    picks up a 0.16 % period error that decorrelates it from the reference by 3 to 5 % over 600 s."""
     T = 600.0
-    # the reference at 0.01 s is within 0.11 % (Case 1) and 0.35 % (Case 2) of its own 0.005 s run
     ref = reference(case, Hs, T, 0.01)
     sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": T, "output_interval": 0.1}})
     y, res = cosim_surge(sc, fmu_dir, tmp_path, case)
     err = rel_rms_error(y, ref)
-    print(f"\n{case} Hs {Hs}: RMS error of hull surge over 600 s at H = 0.05 s: {100 * err:.3f} % of the reference RMS")
+    print(f"\n{case} Hs {Hs}: RMS error of hull surge over 600 s at H = 0.05 s: {100 * err:.4f} % of the reference RMS")
     assert err < 0.01
 
 

@@ -1,5 +1,4 @@
 """The waves FMU through fmpy: validation, same numbers as the physics, errors, rollback."""
-import math
 
 import numpy as np
 import pytest

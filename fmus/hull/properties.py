@@ -32,7 +32,7 @@ class HullProperties:
         Froude-Krylov and added-mass forces go with the displaced volume that the factor reduces
     n_strips : Morison strips from the hinge to the free surface (10)
     max_pitch : largest |pitch| accepted [rad] (pi/4)
-    max_substep : largest internal time step [s] (0.05: one substep per default macro step)
+    max_substep : largest internal time step [s] (0.01: five substeps per default macro step; 0.05 is 2.5 times faster and drifts by 3-5 % over 600 s of a resonant response)
     hht_alpha : HHT-alpha parameter of the integrator, in [-1/3, 0] (-0.05)
     """
 
@@ -52,7 +52,7 @@ class HullProperties:
     inertia_volume_scaling: bool = True
     n_strips: int = 10
     max_pitch: float = math.pi / 4
-    max_substep: float = 0.05
+    max_substep: float = 0.01
     hht_alpha: float = -0.05
 
     def __post_init__(self):
