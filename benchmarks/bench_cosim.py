@@ -5,7 +5,8 @@ Run:  python benchmarks/bench_cosim.py [--duration 3600] [--case case1]
 
 The co-simulation is the default ``tlp-cosim run`` (waves on hull and tendon, Hs 9 m, beam tendon of
 50 nodes, macro step 0.05 s, motion/force Newton coupling), streaming timeseries.csv to a temporary
-folder; the monolithic reference integrates the same physics at the same 0.05 s step.
+folder; the monolithic reference integrates the same physics at the same 0.05 s step, and again at the
+FMUs' internal substep (0.01 s), which is the like-for-like comparison of accuracy.
 """
 import argparse
 import resource
@@ -47,6 +48,14 @@ def main():
             wall_mo = time.perf_counter() - t0
             print(f"monolithic:    {mo.status}, wall {wall_mo:.1f} s, {mo.end_time / wall_mo:.1f} simulated s per wall s")
             print(f"co-simulation wall / monolithic wall = {wall_co / wall_mo:.2f}")
+            # the FMUs integrate on substeps of max_substep: the monolithic at that step has the same accuracy
+            sub = min(sc["hull"].get("max_substep", 0.01), sc["tendon"].get("max_substep", 0.01))
+            t0 = time.perf_counter()
+            ms = run_monolithic(sc, Path(tmp) / "mono_sub", progress=False, dt=sub)
+            wall_ms = time.perf_counter() - t0
+            print(f"monolithic at the FMUs' substep {sub:g} s: {ms.status}, wall {wall_ms:.1f} s, "
+                  f"{ms.end_time / wall_ms:.1f} simulated s per wall s")
+            print(f"co-simulation wall / monolithic wall at the same substep = {wall_co / wall_ms:.2f}")
 
 
 if __name__ == "__main__":

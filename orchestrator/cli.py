@@ -40,6 +40,73 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_modes(args) -> int:
+    import json
+
+    from orchestrator.modes import natural_modes
+    from orchestrator.scenario import load_scenario
+
+    sc = load_scenario(args.scenario).with_overrides({"tendon": {"model": args.tendon},
+                                                      "build": {"tendon_nodes": args.nodes}})
+    res = natural_modes(sc, n_modes=max(args.n, 1) if not args.all else 10**6)
+    print(f"{sc.name}, {res.tendon_model} tendon: static equilibrium pitch {res.equilibrium_pitch_rad:.4f} rad, "
+          f"top tension {res.equilibrium_tension_N:.4g} N")
+    print(f"{'mode':>4} {'f [Hz]':>10} {'period [s]':>10}  {'kind':10} {'surge part.':>11} {'pitch part.':>11}")
+    shown = res.modes if args.all else res.modes[:args.n]
+    for i, m in enumerate(shown, start=1):
+        print(f"{i:4d} {m.frequency_hz:10.5f} {1 / m.frequency_hz:10.3f}  {m.label:10} "
+              f"{m.surge_participation:11.3f} {m.pitch_participation:11.3f}")
+    print(f"dominant in surge: {res.dominant('surge').frequency_hz:.5f} Hz; "
+          f"in pitch: {res.dominant('pitch').frequency_hz:.5g} Hz")
+    if args.json:
+        d = res.as_dict()
+        d["modes"] = [{**m.as_dict(), "shape": m.shape.tolist()} for m in res.modes]
+        d["heights_m"] = [float(h) for h in res.heights]
+        with open(args.json, "w") as f:
+            json.dump(d, f, indent=1)
+        print(f"modes written to {args.json}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from pathlib import Path
+
+    from orchestrator.reproduce import reproduce
+
+    out = Path(args.out or ("results/reproduce-quick" if args.quick else "results/reproduce"))
+    reproduce(out, quick=args.quick, jobs=args.jobs, study=args.study,
+              log=lambda m: print(m, file=sys.stderr), fmu_dir=args.fmu_dir)
+    print(f"report: {out / 'report.md'} and {out / 'report.html'}")
+    return 0
+
+
+def _cmd_ensemble(args) -> int:
+    from pathlib import Path
+
+    from orchestrator.ensemble import expand, parse_list, run_ensemble
+    from orchestrator.runner import default_out_dir
+    from orchestrator.scenario import load_scenario
+
+    base = load_scenario(args.scenario).with_overrides({
+        "tendon": {"model": args.tendon},
+        "run": {"duration": args.duration, "forcing": args.forcing, "macro_step": args.dt},
+        "build": {"tendon_nodes": args.nodes}})
+    seeds = parse_list(args.seeds, int)
+    hs = parse_list(args.hs, float) if args.hs else None
+    tp = parse_list(args.tp, float) if args.tp else None
+    if args.workers < 1:
+        raise ValueError(f"--workers {args.workers}: must be >= 1")
+    if not (0.0 <= args.transient < base["run"]["duration"]):
+        raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
+    reals = expand(base, seeds, hs, tp)
+    out = Path(args.out or str(default_out_dir(base, "cosim")).replace("results/", "results/ensemble_", 1))
+    info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=args.transient,
+                        fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr))
+    print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
+          f"{info['skipped']} already done; {info['wall_time_s']:.0f} s wall; summary in {info['summary']}")
+    return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
+
+
 def make_parser() -> argparse.ArgumentParser:
     from orchestrator.coupling import ALGORITHMS
     from orchestrator.scenario import FORCING, TENDON_MODELS, preset_names
@@ -71,7 +138,8 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--output-interval", type=float, help="time between written rows [s]")
     r.add_argument("--nodes", type=int, help="tendon nodes (FMUs are built for it on first use)")
     r.add_argument("--strips", type=int, help="hull strips (FMUs are built for it on first use)")
-    r.add_argument("--coupling", choices=sorted(ALGORITHMS), help="coupling scheme")
+    r.add_argument("--coupling", choices=["auto", *sorted(ALGORITHMS)],
+                   help="coupling scheme (auto: newton-motion-force for the beam, ijcsa for the spring)")
     r.add_argument("--iterations", type=int, help="corrector iterations of the coupling scheme")
     r.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
     r.add_argument("--solver", choices=("cosim", "monolithic"), default="cosim",
@@ -80,6 +148,49 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="result folder (default: results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.set_defaults(func=_cmd_run)
+
+    m = sub.add_parser("modes", help="natural frequencies and mode shapes about the static equilibrium",
+                       description="Linearise the coupled hull and tendon about their static equilibrium in "
+                                   "still water and print the natural frequencies (undamped).")
+    m.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
+    m.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
+    m.add_argument("--nodes", type=int, help="tendon nodes")
+    m.add_argument("-n", type=int, default=8, help="modes to print (default: %(default)s)")
+    m.add_argument("--all", action="store_true", help="print every mode")
+    m.add_argument("--json", help="also write frequencies and mode shapes to this JSON file")
+    m.set_defaults(func=_cmd_modes)
+
+    rp = sub.add_parser("reproduce", help="run every scenario of the paper and write a report",
+                        description="Run the paper's study (orchestrator/studies/paper.toml), analyse it and "
+                                    "write report.md / report.html with figures and the claims table.")
+    rp.add_argument("--quick", action="store_true", help="short runs (about 2 minutes), for CI")
+    rp.add_argument("--jobs", type=int, help="runs in parallel (default: the study's, 2)")
+    rp.add_argument("--study", default="paper", help="a study name or TOML file (default: %(default)s)")
+    rp.add_argument("--out", help="report folder (default: results/reproduce[-quick])")
+    rp.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    rp.set_defaults(func=_cmd_reproduce)
+
+    e = sub.add_parser("ensemble", help="many sea realisations and sea states in parallel, on Dask",
+                       description="Run one co-simulation per (seed, Hs, Tp) on a Dask cluster (a local cluster "
+                                   "of worker processes unless --scheduler is given); write one result folder per "
+                                   "realisation, summary.csv and ensemble_statistics.csv. A rerun skips the "
+                                   "realisations already done.")
+    e.add_argument("scenario", help=f"base scenario: preset ({', '.join(preset_names())}) or a .toml file")
+    e.add_argument("--seeds", required=True, help="seeds, e.g. 1-20 or 1,4,9")
+    e.add_argument("--hs", help="significant wave heights [m], e.g. 6,9 (default: the scenario's)")
+    e.add_argument("--tp", help="peak periods [s] for JONSWAP, e.g. 12,14 (default: the scenario's)")
+    e.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
+    e.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
+    e.add_argument("--duration", type=float, help="simulated time per realisation [s]")
+    e.add_argument("--dt", type=float, help="macro step [s]")
+    e.add_argument("--nodes", type=int, help="tendon nodes")
+    e.add_argument("--transient", type=float, default=60.0,
+                   help="seconds cut before statistics (default: %(default)s)")
+    e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
+    e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
+    e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_...)")
+    e.set_defaults(func=_cmd_ensemble)
     return p
 
 

@@ -33,6 +33,7 @@ import numpy as np
 from orchestrator.bodies import FmuForceBody, FmuMotionBody
 from orchestrator.coupling import ALGORITHMS, MotionForceNewton, make_algorithm
 from orchestrator.recorder import CsvRecorder, Progress
+from orchestrator.scenario import resolve_coupling
 from orchestrator.slave import FmuError, Slave
 
 __all__ = ["CoSimulation", "RunResult", "InterfaceError", "COLUMNS", "write_run_json"]
@@ -90,6 +91,25 @@ def write_run_json(path: Path, scenario, result: RunResult, extra: dict | None =
     if extra:
         doc.update(extra)
     path.write_text(json.dumps(doc, indent=2, default=float))
+
+
+class TendonShapeRecorder:
+    """Streams snapshots of the tendon's node positions, read through FMI, to a long-format CSV."""
+
+    def __init__(self, path, tendon, n_nodes: int):
+        self.rec = CsvRecorder(path, ["time_s", "node", "height_m", "lateral_m"])
+        self.tendon = tendon
+        self.names_x = [f"node[{i}].x" for i in range(1, n_nodes + 1)]
+        self.names_y = [f"node[{i}].y" for i in range(1, n_nodes + 1)]
+
+    def snapshot(self, t: float):
+        x = self.tendon.get(self.names_x)
+        y = self.tendon.get(self.names_y)
+        for i, (nx, ny) in enumerate(zip(self.names_x, self.names_y), start=1):
+            self.rec.write({"time_s": t, "node": i, "height_m": x[nx], "lateral_m": y[ny]})
+
+    def close(self):
+        self.rec.close()
 
 
 class CoSimulation:
@@ -201,6 +221,15 @@ class CoSimulation:
         self.waves.initialize(0.0, sc.waves_parameters(), inputs=station)
         return np.array([T0, 0.0])
 
+    def _shape_recorder(self, H):
+        """The tendon's deflected shape every ``run.shape_interval`` seconds, to ``tendon_shape.csv`` in
+        long format (time_s, node, height_m, lateral_m): one row per node and instant."""
+        interval = float(self.sc["run"]["shape_interval"])
+        if not interval or self.out_dir is None:
+            return None, 0
+        return TendonShapeRecorder(self.out_dir / "tendon_shape.csv", self.tendon, self.NT), \
+            max(1, int(round(interval / H)))
+
     # ------------------------------------------------------------------ run
     def run(self) -> RunResult:
         sc, run = self.sc, self.sc["run"]
@@ -219,9 +248,11 @@ class CoSimulation:
         try:
             self._check_interfaces()
             self._connections()
-            scheme = ALGORITHMS.get(run["coupling"])
+            coupling = resolve_coupling(sc)
+            diag["coupling_scheme"] = coupling
+            scheme = ALGORITHMS.get(coupling)
             if scheme is None:
-                raise InterfaceError(f"unknown coupling scheme {run['coupling']!r}: choose one of {', '.join(ALGORITHMS)}")
+                raise InterfaceError(f"unknown coupling scheme {coupling!r}: choose one of {', '.join(ALGORITHMS)}")
             motion = issubclass(scheme, MotionForceNewton)
             self.hull_mode = "prescribed" if motion else "free"
             lam0 = self._initialize()
@@ -231,7 +262,9 @@ class CoSimulation:
             options = {"beta": run["coupling_beta"], "iterations": run["coupling_iterations"]}
             if motion:
                 options["rel_tol"] = run["coupling_rel_tol"]
-            algo = make_algorithm(run["coupling"], hull_body, tendon_body, lam0, **options)
+            elif coupling == "ijcsa":
+                options["tol"] = run["coupling_joint_tol"]
+            algo = make_algorithm(coupling, hull_body, tendon_body, lam0, **options)
             if self.out_dir is not None:
                 self.out_dir.mkdir(parents=True, exist_ok=True)
                 recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
@@ -245,6 +278,9 @@ class CoSimulation:
                    "force_residual_N": 0.0, "energy_residual_J": 0.0}
             if recorder:
                 recorder.write(row)
+            shapes, shape_every = self._shape_recorder(H)
+            if shapes:
+                shapes.snapshot(0.0)
             progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
             res2 = 0.0
             clock = time.perf_counter
@@ -282,6 +318,8 @@ class CoSimulation:
                                     "joint_residual_m_s": 0.0 if motion else rep.residual,
                                     "force_residual_N": rep.residual if motion else 0.0,
                                     "energy_residual_J": rep.energy_residual})
+                if shapes and (n + 1) % shape_every == 0:
+                    shapes.snapshot(t_now)
                 self.timing["master"] += clock() - c3
                 progress.update(t_now)
             diag["macro_steps"] = n_steps
@@ -299,6 +337,8 @@ class CoSimulation:
                 self.timing["master"] += self.timing.pop("coupling") - hull_body.time - tendon_body.time
             if recorder:
                 recorder.close()
+            if "shapes" in locals() and shapes:
+                shapes.close()
             for s in self.slaves.values():
                 s.close()
         wall = time.perf_counter() - t_wall0

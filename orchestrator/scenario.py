@@ -43,14 +43,42 @@ DEFAULTS = {
               "omega_max": 2 * math.pi, "depth": 500.0, "g": 9.81, "seed": 1, "stretching": "wheeler",
               "frequency_rule": "median", "ramp_time": 20.0},
     "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
-            "coupling": "newton-motion-force", "coupling_iterations": 5, "coupling_rel_tol": 1e-6,
+            "coupling": "auto", "coupling_iterations": 5, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
             "coupling_beta": 0.5,
-            "initial_offset": 0.0, "displaced_kinematics": False},
+            "initial_offset": 0.0, "displaced_kinematics": False, "shape_interval": 0.0},
     "build": {"tendon_nodes": 50, "hull_strips": 10},
 }
 
 FORCING = ("none", "hull", "all")
 TENDON_MODELS = ("beam", "spring")
+
+
+AUTO_SPRING_GAIN = 100.0
+
+
+def spring_loop_gain(sc) -> float:
+    """M L / (T H^2): the hull's inertial step impedance M/H times a massless link's velocity
+    compliance L/(T H), the loop gain of the motion/force Newton with the spring tendon."""
+    from fmus.hull.equilibrium import stable_equilibrium
+    h = sc["hull"]
+    eq = stable_equilibrium(HullProperties.from_mapping({k: h[k] for k in _HULL_KEYS}), sc["tendon"]["length"])
+    H = float(sc["run"]["macro_step"])
+    return h["mass"] * sc["tendon"]["length"] / (max(eq.tension, 1e-9) * H * H)
+
+
+def resolve_coupling(sc) -> str:
+    """The coupling scheme a run uses. ``auto``: the motion/force Newton, except for the massless
+    spring under a hull heavy enough that the Newton's loop gain M L / (T H^2) exceeds
+    ``AUTO_SPRING_GAIN`` (Case 2: 5.7e4; Case 1: 1.6), which gets the interface-Jacobian force/force
+    scheme (ijcsa). The hull's impedance is an approximate Newton matrix, which such a gain amplifies
+    past convergence; the force/force gap equation is dominated by the spring's own compliance, which
+    is exact. A light free hull, in turn, spins under force/force coupling (docs/coupling.md)."""
+    c = sc["run"]["coupling"]
+    if c != "auto":
+        return c
+    if sc["tendon"]["model"] == "spring" and spring_loop_gain(sc) > AUTO_SPRING_GAIN:
+        return "ijcsa"
+    return "newton-motion-force"
 
 
 def preset_names() -> list[str]:
@@ -130,9 +158,14 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("run.macro_step", r["macro_step"], 0.0, 10.0, lo_open=True, unit="s")
         check_range("run.output_interval", r["output_interval"], r["macro_step"], unit="s")
         check_choice("run.forcing", r["forcing"], FORCING)
+        if r["shape_interval"] != 0.0:
+            check_range("run.shape_interval", r["shape_interval"], r["macro_step"], unit="s")
         check_int("run.coupling_iterations", r["coupling_iterations"], 0, 50)
         check_range("run.coupling_beta", r["coupling_beta"], 0.0, 2.0)
         check_range("run.coupling_rel_tol", r["coupling_rel_tol"], 0.0, 1.0)
+        check_range("run.coupling_joint_tol", r["coupling_joint_tol"], 0.0, unit="m/s")
+        from orchestrator.coupling import ALGORITHMS
+        check_choice("run.coupling", r["coupling"], ("auto", *ALGORITHMS))
         check_int("build.tendon_nodes", d["build"]["tendon_nodes"], 2, 2000)
         check_int("build.hull_strips", d["build"]["hull_strips"], 1, 1000)
         if abs(w["depth"] - d["hull"]["water_depth"]) > 1e-9:

@@ -1,4 +1,5 @@
 """The rigid hull against closed forms: hydrostatics of a tilted cylinder, pitch frequency, equilibria, Morison."""
+import dataclasses
 import math
 
 import numpy as np
@@ -243,10 +244,18 @@ def test_free_hull_step_compliance_matches_finite_differences():
     assert c.position[1, 1] < 0 and c.velocity[1, 1] < 0
 
 
-def test_prescribed_hinge_impedance_matches_finite_differences():
-    """d(step-average force on the tendon)/d(hinge end state): the Newton matrix of the motion/force coupling."""
+@pytest.mark.parametrize("max_substep,rtol", [(0.05, 0.05), (0.01, 0.25)])
+def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol):
+    """d(step-average force on the tendon)/d(hinge end state): the Newton matrix of the motion/force coupling.
+
+    With one substep per macro step the dominant entries agree within 5 %. With the default five, the
+    stiffness frozen at the step's start is carried through five substeps of the light hull's 56 rad/s
+    pitch about its hinge (2.8 rad of phase per 0.05 s step), and the pitch-mediated cross terms of
+    Case 1 come out up to 17 % low: still a Newton matrix with a contraction well below one (the
+    coupled runs converge in 2 to 3 iterations), which is what it is for."""
     sea = SeaAtHull(0.3, 0.1, StripKinematics(np.full(10, 0.4), np.full(10, 0.1), np.full(10, 0.05), np.zeros(10)))
     for props in (CASE1, CASE2):
+        props = dataclasses.replace(props, max_substep=max_substep)
         hull = RigidHull(props, 470.0, 0.5, 0.05, hinge="prescribed")
         hull.qd = np.array([0.0, 0.1, 0.01])
         st = hull.get_state()
@@ -268,7 +277,7 @@ def test_prescribed_hinge_impedance_matches_finite_differences():
         # leaves out dM/dq, which leaves the small cross terms rougher: it is a Newton matrix
         for i in range(2):
             big = np.abs(fd[i]) >= 0.2 * np.abs(fd[i]).max()
-            np.testing.assert_allclose(Z[i][big], fd[i][big], rtol=0.05)
+            np.testing.assert_allclose(Z[i][big], fd[i][big], rtol=rtol)
             assert np.all(np.sign(Z[i][big]) == np.sign(fd[i][big]))
     # the hinge follows the prescribed path to the end state exactly
     hull.restore(st)

@@ -57,34 +57,68 @@ def rel_rms_error(a, ref):
 CASES = [("case1", 9.0), ("case2", 4.5)]   # Case 2 at Hs 9 m floods its hull top within 160 s (docs)
 
 
+@functools.lru_cache(maxsize=None)
+def richardson_reference(case, Hs, duration):
+    """Monolithic hull surge and pitch every 0.1 s, Richardson-extrapolated from 0.005 s and 0.0025 s
+    (trapezoidal rule: second order). The 0.005 s run alone is 0.14 % from it for Case 2, which
+    would be a floor under the co-simulation's error at small H."""
+    out = []
+    for dt in (0.005, 0.0025):
+        sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration}})
+        m = MonolithicTLP.from_scenario(sc, dt=dt)
+        every = int(round(0.1 / dt))
+        y = []
+        for k in range(int(round(duration / dt))):
+            m.step()
+            if (k + 1) % every == 0:
+                o = m.outputs()
+                y.append((o["hull_surge_m"], o["hull_pitch_rad"]))
+        out.append(np.array(y))
+    return (4 * out[1] - out[0]) / 3
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("case,Hs", CASES)
 def test_cosimulation_converges_to_monolithic_as_macro_step_shrinks(case, Hs, fmu_dir, tmp_path):
+    """H = 0.1, 0.05 (the default), 0.025 s, with the hull's substep H/5 (0.01 s at the default) and
+    the tendon's H (one substep, as by default): every step of the co-simulation scales with H, so
+    the observed order is the scheme's. Errors in hull surge and in pitch (about its mean)."""
     T = 60.0
-    ref = reference(case, Hs, T, 0.005)
-    errs = []
+    ref = richardson_reference(case, Hs, T)
+    errs, perrs = [], []
     Hs_macro = (0.1, 0.05, 0.025)
     for H in Hs_macro:
-        sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs},
+        sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "hull": {"max_substep": H / 5},
+                                                 "tendon": {"max_substep": H},
                                                  "run": {"duration": T, "macro_step": H, "output_interval": 0.1}})
-        y, _ = cosim_surge(sc, fmu_dir, tmp_path, f"{case}_{H}")
-        errs.append(rel_rms_error(y, ref))
+        out = tmp_path / f"{case}_{H}"
+        res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), out, progress=False).run()
+        assert res.status == "completed", res.message
+        d = read(out)
+        errs.append(rel_rms_error(d["hull_surge_m"][1:], ref[:, 0]))
+        p_ref = ref[:, 1] - ref[:, 1].mean()
+        perrs.append(rel_rms_error(d["hull_pitch_rad"][1:] - ref[:, 1].mean(), p_ref))
     order = math.log(errs[0] / errs[2]) / math.log(4)
-    print(f"\n{case}: relative RMS error of hull surge vs H = {Hs_macro}: {errs}; observed order {order:.2f}")
+    porder = math.log(perrs[0] / perrs[2]) / math.log(4)
+    print(f"\n{case}: relative RMS error vs H = {Hs_macro}: surge {[f'{100 * e:.3f} %' for e in errs]} "
+          f"(order {order:.2f}), pitch {[f'{100 * e:.3f} %' for e in perrs]} (order {porder:.2f})")
     assert errs[0] > errs[1] > errs[2]
-    # first order at least over the range (the hinge force is held over each step); the finest steps
-    # approach a floor of a few 0.1 % (docs/coupling.md)
-    assert order > 0.9
+    assert perrs[0] > perrs[1] > perrs[2]
+    # first order at least (the hinge force is held over each step: docs/coupling.md)
+    assert order > 0.9 and porder > 0.9
     assert errs[1] < 0.01
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case,Hs", CASES)
 def test_default_step_rms_error_over_600_s_below_one_percent(case, Hs, fmu_dir, tmp_path):
-    """Against the converged monolithic reference (0.01 s, within 0.11 % and 0.35 % of its 0.005 s run).
-    The FMUs' default substep (0.01 s) matters here: with 0.05 s the lightly damped resonant response
-    picks up a 0.16 % period error that decorrelates it from the reference by 3 to 5 % over 600 s."""
+    """Against the monolithic reference at 0.005 s (its 0.01 s run is 0.11 % and 0.35 % away from it, a
+    third of the budget for Case 2). The FMUs' default substeps matter here (docs/coupling.md): with
+    0.05 s in the hull the lightly damped resonant response picks up a 0.16 % period error that
+    decorrelates it from the reference by 3 to 5 % over 600 s; with 0.01 s in the tendon the held
+    hinge force makes the heavy hull's tendon top ring (5.9 % for Case 2)."""
     T = 600.0
-    ref = reference(case, Hs, T, 0.01)
+    ref = reference(case, Hs, T, 0.005)
     sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": T, "output_interval": 0.1}})
     y, res = cosim_surge(sc, fmu_dir, tmp_path, case)
     err = rel_rms_error(y, ref)
@@ -102,8 +136,9 @@ def sweep_overrides(M):
     rho_g_V = 1025 * 9.81 * math.pi * 15.0**2 * 30.0
     return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0,
                      "volume_factor": (M * 9.81 + 6.0e7) / rho_g_V,
-                     # the reference integrates with the trapezoidal rule: so does the hull here
-                     "hht_alpha": 0.0}}
+                     # the reference integrates with the trapezoidal rule at 0.05 s: so does the hull
+                     # here, so that what differs is the coupling alone
+                     "hht_alpha": 0.0, "max_substep": 0.05}}
 
 
 SWEEP_RUN = {"forcing": "none", "initial_offset": 2.0}

@@ -25,7 +25,9 @@ class TendonProperties:
     n_segments : finite-difference segments N (the nodes carrying wave
         loads are the N nodes above the anchor) (50)
     rayleigh_beta : stiffness-proportional structural damping C = beta K [s] (0)
-    max_substep : largest internal time step [s] (0.01: five substeps per default macro step; 0.05 is 2.5 times faster and drifts by 3-5 % over 600 s of a resonant response)
+    max_substep : largest internal time step [s] (0.05: one substep per default macro step; the
+        coupling holds the step-average hinge force, and substeps that resolve the top's motion under
+        that held force are wrong for a heavy hull: docs/coupling.md)
     """
 
     length: float = 470.0
@@ -39,7 +41,7 @@ class TendonProperties:
     CM: float = 2.0
     n_segments: int = 50
     rayleigh_beta: float = 0.0
-    max_substep: float = 0.01
+    max_substep: float = 0.05
 
     def __post_init__(self):
         check_range("length", self.length, 0.0, lo_open=True, unit="m")

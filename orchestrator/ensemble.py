@@ -1,0 +1,297 @@
+"""Stochastic ensembles: many sea realisations and sea states, each an independent co-simulation on a
+Dask worker, with response statistics across realisations and extreme-value fits.
+
+Design:
+
+* One task per realisation (a base scenario with a seed, an Hs and a peak
+  period). Each task runs in a worker *process* (the FMUs hold the GIL, and
+  pythonfmu caches modules per process), writes its result folder under a
+  temporary name and renames it when finished, so a folder
+  ``runs/<tag>/`` exists only complete. A rerun of the same command skips
+  every tag whose folder exists: an interrupted ensemble loses nothing done.
+* A realisation that fails inside the model (slack tendon, flooded hull)
+  is a result, recorded with its reason; a worker that dies is replaced by
+  Dask and its task rerun (``retries``).
+* A realisation is defined by its scenario alone: the seed sets the random
+  phases, so seed s gives the same time series alone, in an ensemble, on
+  any worker.
+* The embedded default is a ``LocalCluster`` of worker processes; give a
+  scheduler address to run on a real cluster (docs/ensembles.md).
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import socket
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats as sstats
+
+from orchestrator.response_statistics import response_statistics
+
+__all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
+           "gumbel_fit", "SUMMARY_COLUMNS"]
+
+# the responses summarised per realisation: column, short name
+RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
+             ("tendon_surge_282m_m", "tendon282_m")]
+SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
+                    "wall_time_s", "worker", "window_s"]
+                   + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
+
+
+@dataclass
+class Realisation:
+    tag: str
+    scenario: object      # a resolved Scenario
+
+    @property
+    def key(self) -> dict:
+        w = self.scenario["waves"]
+        return {"Hs_m": float(w["Hs"]), "Tp_s": float(w["Tp"]), "seed": int(w["seed"])}
+
+
+def parse_list(text: str, kind=float) -> list:
+    """``"1-4,7"`` -> [1, 2, 3, 4, 7] for integers; ``"6,9"`` -> [6.0, 9.0] for floats."""
+    out = []
+    for part in str(text).split(","):
+        part = part.strip()
+        if not part:
+            continue
+        if kind is int and "-" in part[1:]:
+            a, b = part.split("-", 1) if not part.startswith("-") else (part, part)
+            a, b = int(a), int(b)
+            if b < a:
+                raise ValueError(f"range {part!r}: the end is below the start")
+            out.extend(range(a, b + 1))
+        else:
+            try:
+                out.append(kind(part))
+            except ValueError:
+                raise ValueError(f"{part!r} is not a{'n integer' if kind is int else ' number'}") from None
+    if not out:
+        raise ValueError(f"empty list {text!r}")
+    return out
+
+
+def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
+    """Every combination of seed, Hs and Tp on the base scenario (None: the base's value)."""
+    hs_list = hs_list or [base["waves"]["Hs"]]
+    tp_list = tp_list or [base["waves"]["Tp"]]
+    out = []
+    for hs in hs_list:
+        for tp in tp_list:
+            for s in seeds:
+                sc = base.with_overrides({"waves": {"Hs": float(hs), "Tp": float(tp), "seed": int(s)}})
+                tag = f"{base.name}_{sc['tendon']['model']}_hs{hs:g}_tp{tp:g}_seed{s}"
+                out.append(Realisation(tag, sc))
+    tags = [r.tag for r in out]
+    if len(set(tags)) != len(tags):
+        raise ValueError("the grid repeats a realisation (a seed, Hs or Tp given twice)")
+    return out
+
+
+def _summarise(sc, tag: str, run_dir: Path, res, transient: float) -> dict:
+    w = sc["waves"]
+    row = {"tag": tag, "case": sc.name, "tendon": sc["tendon"]["model"], "Hs_m": float(w["Hs"]),
+           "Tp_s": float(w["Tp"]), "seed": int(w["seed"]), "status": res.status,
+           "message": " ".join(res.message.split())[:500], "end_time_s": res.end_time,
+           "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0}
+    for _, n in RESPONSES:
+        for s in ("mean", "std", "min", "max", "maxabs_dev"):
+            row[f"{n}_{s}"] = math.nan
+    path = run_dir / "timeseries.csv"
+    if path.is_file():
+        d = np.genfromtxt(path, delimiter=",", names=True)
+        if d.size >= 8:
+            sel = d["time_s"] >= transient
+            if np.count_nonzero(sel) >= 8:
+                dt = float(np.median(np.diff(d["time_s"])))
+                row["window_s"] = float(d["time_s"][sel][-1] - d["time_s"][sel][0])
+                for col, n in RESPONSES:
+                    st = response_statistics(d[col][sel], dt, segment_s=min(100.0, row["window_s"]))
+                    row.update({f"{n}_mean": st.mean, f"{n}_std": st.std, f"{n}_min": st.minimum,
+                                f"{n}_max": st.maximum, f"{n}_maxabs_dev": st.max_abs_deviation})
+    return row
+
+
+def run_realisation(data: dict, origin: str, tag: str, out_root: str, fmu_dir: str | None,
+                    transient: float) -> dict:
+    """Run one realisation into ``out_root/runs/<tag>`` (atomically) and return its summary row.
+    Runs on a Dask worker; skips a realisation whose folder already exists."""
+    from orchestrator.runner import run_scenario
+    from orchestrator.scenario import Scenario
+    runs = Path(out_root) / "runs"
+    final = runs / tag
+    done = final / "summary.json"
+    if done.is_file():
+        return {**json.loads(done.read_text()), "skipped": True}
+    runs.mkdir(parents=True, exist_ok=True)
+    tmp = runs / f".{tag}.partial-{uuid.uuid4().hex[:8]}"
+    sc = Scenario(data, origin)
+    fmus = fmu_dir if fmu_dir and Path(fmu_dir).is_dir() else None   # a remote worker builds its own
+    try:
+        res = run_scenario(sc, tmp, fmu_dir=fmus, progress=False, log=lambda *_: None)
+        row = _summarise(sc, tag, tmp, res, transient)
+    except Exception as exc:       # a bad input or an FMU that would not load: a result, not a crash
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        from orchestrator.master import RunResult
+        res = RunResult("failed", tmp, 0.0, 0.0, f"{type(exc).__name__}: {exc}", {}, {})
+        row = _summarise(sc, tag, tmp, res, transient)
+    (tmp / "summary.json").write_text(json.dumps(row, indent=1))
+    try:
+        os.rename(tmp, final)       # atomic: the folder appears complete or not at all
+    except OSError:                 # another worker finished the same tag first
+        shutil.rmtree(tmp, ignore_errors=True)
+        return {**json.loads(done.read_text()), "skipped": True}
+    return row
+
+
+def gumbel_fit(maxima) -> dict:
+    """Gumbel (type I) fit of per-realisation maxima by maximum likelihood: location, scale, and the
+    most probable maximum (the mode, = location) for the realisations' duration."""
+    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
+    if x.size < 3 or np.ptp(x) == 0:
+        return {"n": int(x.size), "loc": math.nan, "scale": math.nan}
+    loc, scale = sstats.gumbel_r.fit(x)
+    return {"n": int(x.size), "loc": float(loc), "scale": float(scale)}
+
+
+def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
+    x = np.asarray([v for v in x if math.isfinite(v)], dtype=float)
+    if x.size == 0:
+        return math.nan, math.nan, math.nan
+    m = float(x.mean())
+    if x.size < 2:
+        return m, math.nan, math.nan
+    half = float(sstats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+    return m, m - half, m + half
+
+
+def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.0,), level: float = 0.95,
+                        n_boot: int = 200, seed: int = 0) -> list[dict]:
+    """Across the completed realisations of each sea state (Hs, Tp): the mean of each response's
+    standard deviation with its confidence interval (Student t, shrinking as 1/sqrt(n)); a Gumbel fit
+    of the per-run largest |surge - mean| and largest tension, the most probable maximum (MPM) over
+    the runs' ``duration`` [s] and, by Gumbel's stability under maxima (loc + scale ln(D/duration)),
+    over each of ``mpm_durations`` [s], with a parametric-bootstrap confidence interval."""
+    rng = np.random.default_rng(seed)
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]), []).append(r)
+    out = []
+    for (case, tendon, hs, tp), rs in sorted(groups.items()):
+        ok = [r for r in rs if r["status"] == "completed"]
+        g = {"case": case, "tendon": tendon, "Hs_m": hs, "Tp_s": tp, "n_runs": len(rs), "n_completed": len(ok),
+             "n_failed": len(rs) - len(ok), "duration_s": duration}
+        for _, n in RESPONSES:
+            m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
+            g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
+        for name, col in (("surge_maxabs_dev", "surge_m_maxabs_dev"), ("tension_max", "tension_N_max")):
+            fit = gumbel_fit([r[col] for r in ok])
+            g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = fit["loc"], fit["scale"]
+            for D in (duration, *mpm_durations):
+                tag = f"{name}_mpm_{D:g}s"
+                if not math.isfinite(fit["loc"]):
+                    g[tag] = g[f"{tag}_ci_lo"] = g[f"{tag}_ci_hi"] = math.nan
+                    continue
+                shift = fit["scale"] * math.log(D / duration)
+                g[tag] = fit["loc"] + shift
+                boots = []
+                for _ in range(n_boot):
+                    sample = sstats.gumbel_r.rvs(fit["loc"], fit["scale"], size=fit["n"], random_state=rng)
+                    bl, bs = sstats.gumbel_r.fit(sample)
+                    boots.append(bl + bs * math.log(D / duration))
+                g[f"{tag}_ci_lo"], g[f"{tag}_ci_hi"] = (float(np.quantile(boots, (1 - level) / 2)),
+                                                        float(np.quantile(boots, (1 + level) / 2)))
+        out.append(g)
+    return out
+
+
+def _write_csv(path: Path, rows: list[dict], columns=None):
+    import csv
+    columns = columns or (list(rows[0]) if rows else [])
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+
+
+def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
+                 transient: float = 60.0, retries: int = 2, fmu_dir: str | Path | None = None, log=print,
+                 mpm_durations=(10800.0,)) -> dict:
+    """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
+    ``scheduler``), skipping those already in ``out/runs``; write ``summary.csv`` (one row per
+    realisation) and ``ensemble_statistics.csv`` (one row per sea state). Returns counts and paths."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    from orchestrator import build as _build
+    from orchestrator.runner import ensure_fmus
+    out = Path(out)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    for stale in (out / "runs").glob(".*.partial-*"):      # left by an interrupted run: never complete
+        shutil.rmtree(stale, ignore_errors=True)
+    if fmu_dir is None:
+        b = realisations[0].scenario["build"]
+        fmu_dir = ensure_fmus(_build.BuildConfig(b["tendon_nodes"], b["hull_strips"]), log=log)
+    fmu_dir = str(Path(fmu_dir).resolve())
+    todo = [r for r in realisations if not (out / "runs" / r.tag / "summary.json").is_file()]
+    skipped = len(realisations) - len(todo)
+    log(f"ensemble: {len(realisations)} realisations, {skipped} already done, {len(todo)} to run")
+    cluster = None
+    t0 = time.perf_counter()
+    if todo:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+            client = Client(cluster)
+        try:
+            futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, str(out.resolve()),
+                                  fmu_dir, transient, key=f"tlp-{r.tag}-{uuid.uuid4().hex[:6]}",
+                                  retries=retries, pure=False) for r in todo]
+            done = 0
+            for fut in as_completed(futs):
+                done += 1
+                try:
+                    row = fut.result()
+                    note = f"{row['status']} at t = {row['end_time_s']:g} s, {row['wall_time_s']:.0f} s wall"
+                except Exception as exc:    # the task's worker died more than `retries` times
+                    note = f"lost: {type(exc).__name__}: {exc}"
+                el = time.perf_counter() - t0
+                log(f"[{done}/{len(todo)}] {note}; {el:.0f} s elapsed, "
+                    f"ETA {el / done * (len(todo) - done):.0f} s")
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    rows = []
+    for r in realisations:
+        p = out / "runs" / r.tag / "summary.json"
+        if p.is_file():
+            rows.append(json.loads(p.read_text()))
+        else:
+            rows.append({"tag": r.tag, "case": r.scenario.name, "tendon": r.scenario["tendon"]["model"],
+                         **r.key, "status": "lost", "message": "no result (its worker died repeatedly)"})
+    _write_csv(out / "summary.csv", rows, SUMMARY_COLUMNS)
+    duration = float(realisations[0].scenario["run"]["duration"]) - transient
+    ens = ensemble_statistics([r for r in rows if r["status"] != "lost"], duration, mpm_durations)
+    if ens:
+        _write_csv(out / "ensemble_statistics.csv", ens)
+    info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo),
+            "completed": sum(r["status"] == "completed" for r in rows),
+            "failed": sum(r["status"] == "failed" for r in rows), "lost": sum(r["status"] == "lost" for r in rows),
+            "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
+            "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv")}
+    (out / "ensemble.json").write_text(json.dumps(info, indent=1))
+    return info

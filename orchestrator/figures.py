@@ -1,0 +1,103 @@
+"""Figures of a reproduction, with matplotlib (Agg backend: no display needed).
+
+Like the paper's Figs. 5-15: time histories of hull surge, hull pitch and
+tendon surge at the probe height, each beside its PSD; spring-vs-beam
+overlays on the same sea; the tendon's deflected shape at chosen instants.
+Every axis carries its unit.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["QUANTITIES", "plot_run", "plot_overlay", "plot_shapes", "plot_modes"]
+
+# column, axis label, unit
+QUANTITIES = [("hull_surge_m", "hull surge", "m"), ("hull_pitch_rad", "hull pitch", "rad"),
+              ("tendon_surge_282m_m", "tendon surge at 282 m", "m")]
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_run(title: str, t, series: dict, psds: dict, path: Path, f_max: float = 1.0, marks: dict | None = None) -> Path:
+    """Three rows (surge, pitch, tendon surge at 282 m): time history on the left, PSD on the right.
+    ``marks`` maps a column to frequencies [Hz] drawn as dashed lines (e.g. natural frequencies)."""
+    fig, ax = plt.subplots(len(QUANTITIES), 2, figsize=(11, 8), gridspec_kw={"width_ratios": [1.6, 1]})
+    for i, (col, label, unit) in enumerate(QUANTITIES):
+        ax[i, 0].plot(t, series[col], lw=0.7)
+        ax[i, 0].set_ylabel(f"{label} [{unit}]")
+        ax[i, 0].grid(alpha=0.3)
+        p = psds[col]
+        sel = p.f <= f_max
+        ax[i, 1].semilogy(p.f[sel], np.maximum(p.S[sel], 1e-30), lw=0.8)
+        ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
+        ax[i, 1].grid(alpha=0.3, which="both")
+        for f in (marks or {}).get(col, []):
+            if f <= f_max:
+                ax[i, 1].axvline(f, color="C3", ls="--", lw=0.8)
+    ax[-1, 0].set_xlabel("time [s]")
+    ax[-1, 1].set_xlabel("frequency [Hz]")
+    ax[0, 1].set_title(f"Welch, segments of {psds[QUANTITIES[0][0]].segment_s:g} s", fontsize=9)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_overlay(title: str, runs: dict, psds: dict, path: Path, f_max: float = 1.0) -> Path:
+    """Hull surge of several runs (e.g. beam and spring tendon on the same sea): time and PSD."""
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8), gridspec_kw={"width_ratios": [1.6, 1]})
+    for k, (label, (t, y)) in enumerate(runs.items()):
+        ax[0].plot(t, y, lw=0.7, label=label, color=f"C{k}")
+        p = psds[label]
+        sel = p.f <= f_max
+        ax[1].semilogy(p.f[sel], np.maximum(p.S[sel], 1e-30), lw=0.8, label=label, color=f"C{k}")
+    ax[0].set_xlabel("time [s]")
+    ax[0].set_ylabel("hull surge [m]")
+    ax[1].set_xlabel("frequency [Hz]")
+    ax[1].set_ylabel("PSD [m$^2$/Hz]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_shapes(title: str, shapes: dict, path: Path) -> Path:
+    """The tendon's lateral displacement [m] against height [m], one line per instant [s]."""
+    fig, ax = plt.subplots(figsize=(5, 7))
+    for t, (height, lateral) in shapes.items():
+        ax.plot(lateral, height, marker=".", ms=3, lw=0.9, label=f"t = {t:g} s")
+    ax.set_xlabel("lateral displacement [m]")
+    ax.set_ylabel("height above the sea floor [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_modes(title: str, analysis, path: Path, n: int = 4) -> Path:
+    """The first ``n`` mode shapes of the tendon (lateral displacement, scaled to 1) against height."""
+    fig, ax = plt.subplots(figsize=(6, 6))
+    h = np.asarray(analysis.heights)
+    for m in analysis.modes[:n]:
+        ax.plot(np.concatenate([[0.0], m.shape]), np.concatenate([[0.0], h]), lw=1.0,
+                label=f"{m.frequency_hz:.4f} Hz ({m.label})")
+    ax.set_xlabel("lateral displacement [-] (largest = 1)")
+    ax.set_ylabel("height above the sea floor [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)

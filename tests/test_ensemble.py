@@ -1,0 +1,158 @@
+"""Ensembles on a local Dask cluster: the summary against single runs of the same seeds, reproducibility
+across workers, failure isolation, a killed worker, an interrupted ensemble and its rerun."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.ensemble import ensemble_statistics, expand, gumbel_fit, parse_list, run_ensemble
+from orchestrator.runner import run_scenario
+from orchestrator.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
+T = 10.0          # s per realisation: a few seconds of wall time each
+TRANSIENT = 2.0
+
+
+def base():
+    return load_scenario("case1").with_overrides({"run": {"duration": T}})
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(built_fmus):
+    return built_fmus["waves"].parent
+
+
+def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
+    reals = expand(base(), [1, 2, 3])
+    info = run_ensemble(reals, tmp_path / "ens", workers=2, transient=TRANSIENT, fmu_dir=fmu_dir, log=lambda *_: None)
+    assert (info["completed"], info["failed"], info["lost"]) == (3, 0, 0)
+    import pandas as pd
+    summary = pd.read_csv(tmp_path / "ens" / "summary.csv")
+    assert list(summary["seed"]) == [1, 2, 3]
+    assert len(set(summary["worker"])) >= 1
+    for r in reals:
+        alone = tmp_path / f"alone{r.key['seed']}"
+        res = run_scenario(r.scenario, alone, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
+        assert res.status == "completed"
+        # the same time series, to the last written digit, whichever worker ran it
+        assert (alone / "timeseries.csv").read_bytes() == \
+            (tmp_path / "ens" / "runs" / r.tag / "timeseries.csv").read_bytes()
+        d = np.genfromtxt(alone / "timeseries.csv", delimiter=",", names=True)
+        y = d["hull_surge_m"][d["time_s"] >= TRANSIENT]
+        row = summary[summary["seed"] == r.key["seed"]].iloc[0]
+        assert row["surge_m_std"] == pytest.approx(np.std(y), rel=1e-12)
+        assert row["surge_m_max"] == pytest.approx(y.max(), rel=1e-12)
+
+
+def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_path):
+    # a hull allowed only 0.01 rad of pitch: Hs 9 m breaks that within 8 s, Hs 0.5 m does not
+    reals = expand(base().with_overrides({"hull": {"max_pitch": 0.01}}), [1], [0.5, 9.0])
+    info = run_ensemble(reals, tmp_path / "ens", workers=2, transient=TRANSIENT, fmu_dir=fmu_dir, log=lambda *_: None)
+    rows = {json.loads((tmp_path / "ens" / "runs" / r.tag / "summary.json").read_text())["Hs_m"]:
+            json.loads((tmp_path / "ens" / "runs" / r.tag / "summary.json").read_text()) for r in reals}
+    assert rows[0.5]["status"] == "completed"
+    assert rows[9.0]["status"] == "failed" and "exceeds max_pitch" in rows[9.0]["message"]
+    assert rows[9.0]["end_time_s"] < T
+    assert (info["completed"], info["failed"]) == (1, 1)
+
+
+def _start(out, seeds, workers, fmu_dir):
+    cmd = [sys.executable, "-m", "orchestrator.cli", "ensemble", "case1", "--seeds", seeds, "--duration", str(T),
+           "--transient", str(TRANSIENT), "--workers", str(workers), "--fmu-dir", str(fmu_dir), "--out", str(out)]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            cwd=Path(__file__).parents[1])
+
+
+def _wait_for_done(out, n, proc, timeout=180):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        done = list((out / "runs").glob("*/summary.json")) if (out / "runs").is_dir() else []
+        if len(done) >= n:
+            return done
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.2)
+    raise AssertionError("no realisation finished in time")
+
+
+def test_killing_a_worker_loses_nothing_and_the_ensemble_completes(fmu_dir, tmp_path):
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "ens"
+    proc = _start(out, "1-6", 2, fmu_dir)
+    first = _wait_for_done(out, 1, proc)
+    before = {p.parent.name: p.parent.joinpath("timeseries.csv").stat().st_mtime_ns for p in first}
+    workers = [c for c in psutil.Process(proc.pid).children(recursive=True) if "python" in c.name().lower()]
+    assert workers, "no worker process found"
+    workers[0].send_signal(signal.SIGKILL)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr
+    summary = (out / "summary.csv").read_text().splitlines()
+    assert len(summary) == 7 and all(",completed," in line for line in summary[1:])
+    for tag, mtime in before.items():      # what was done before the kill was not redone
+        assert (out / "runs" / tag / "timeseries.csv").stat().st_mtime_ns == mtime
+
+
+def test_an_interrupted_ensemble_keeps_what_it_finished_and_the_rerun_completes_the_rest(fmu_dir, tmp_path):
+    out = tmp_path / "ens"
+    proc = _start(out, "1-4", 1, fmu_dir)
+    first = _wait_for_done(out, 1, proc)
+    os.killpg(proc.pid, signal.SIGKILL)          # the master and its workers, mid-realisation
+    proc.wait()
+    finished = {p.parent.name: p.parent.joinpath("timeseries.csv").read_bytes() for p in
+                (out / "runs").glob("*/summary.json")}
+    assert len(finished) >= len(first)
+    assert len(finished) < 4
+    # every folder without a leading dot is complete: the partial ones are hidden and never counted
+    for d in (out / "runs").iterdir():
+        assert d.name.startswith(".") or (d / "summary.json").is_file()
+    proc = _start(out, "1-4", 1, fmu_dir)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr
+    assert f"{len(finished)} already done" in stderr
+    for tag, data in finished.items():
+        assert (out / "runs" / tag / "timeseries.csv").read_bytes() == data
+    assert len(list((out / "runs").glob("*/summary.json"))) == 4
+    assert not list((out / "runs").glob(".*.partial-*"))
+
+
+def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():
+    from scipy import stats
+    rng = np.random.default_rng(11)
+    x = stats.gumbel_r.rvs(10.0, 2.0, size=4000, random_state=rng)
+    fit = gumbel_fit(x)
+    # standard errors of the ML estimates for n = 4000: about 0.035 (loc) and 0.025 (scale)
+    assert fit["loc"] == pytest.approx(10.0, abs=0.15)
+    assert fit["scale"] == pytest.approx(2.0, abs=0.1)
+
+    def rows(n):
+        r = np.random.default_rng(n)
+        return [{"case": "c", "tendon": "beam", "Hs_m": 9.0, "Tp_s": 0.0, "status": "completed",
+                 "surge_m_std": r.normal(2.0, 0.3), "pitch_rad_std": 0.01, "tension_N_std": 1e5,
+                 "tendon282_m_std": 1.0, "surge_m_maxabs_dev": stats.gumbel_r.rvs(8, 1, random_state=r),
+                 "tension_N_max": stats.gumbel_r.rvs(6e7, 1e6, random_state=r)} for _ in range(n)]
+    widths = []
+    for n in (10, 40, 160):
+        g = ensemble_statistics(rows(n), 540.0, n_boot=50)[0]
+        widths.append(g["surge_m_std_ci_hi"] - g["surge_m_std_ci_lo"])
+        # the MPM over 3 hours lies above the MPM over one run: loc + scale ln(10800 / 540)
+        assert g["surge_maxabs_dev_mpm_10800s"] > g["surge_maxabs_dev_mpm_540s"]
+    # the t-interval shrinks as 1 / sqrt(n): a factor 2 per 4 times the runs, to sampling scatter
+    assert widths[0] / widths[1] == pytest.approx(2.0, rel=0.35)
+    assert widths[1] / widths[2] == pytest.approx(2.0, rel=0.35)
+
+
+def test_grid_parsing_and_bad_input():
+    assert parse_list("1-3,7", int) == [1, 2, 3, 7]
+    assert parse_list("6,9.5") == [6.0, 9.5]
+    with pytest.raises(ValueError, match="not an integer"):
+        parse_list("1,x", int)
+    with pytest.raises(ValueError, match="repeats"):
+        expand(base(), [1, 1])
+    from orchestrator.cli import main
+    assert main(["ensemble", "case1", "--seeds", "3-1"]) == 2

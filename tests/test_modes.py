@@ -1,0 +1,104 @@
+"""The linearised modes of the coupled system: against an independent eigenproblem of the tendon, against
+the free vibrations of the monolithic reference and of the co-simulation, and the CLI."""
+import math
+
+import numpy as np
+import pytest
+
+from fmus.tendon.beam import BeamTendon
+from fmus.tendon.properties import TendonProperties
+from orchestrator.cli import main
+from orchestrator.modes import natural_modes
+from orchestrator.monolithic import MonolithicTLP
+from orchestrator.response_statistics import peak_frequencies, welch_psd
+from orchestrator.scenario import load_scenario
+
+
+def test_case1_beam_modes_match_the_tendon_eigenproblem_with_the_hull_as_a_top_mass():
+    """Case 1's hull is upright, light and stiff in pitch: its surge mode is the tendon's first lateral
+    mode with the hull's 453 kg at the top, from the beam's own stiffness matrix (another code path:
+    BeamTendon.modes assembles K and M directly, natural_modes differentiates the monolithic residual).
+    The pitch coupling through the hull's centre of mass shifts it by less than 0.1 %."""
+    res = natural_modes(load_scenario("case1"))
+    w, _ = BeamTendon(TendonProperties()).modes(res.equilibrium_tension_N, top_fixed=False, extra_top_mass=453.0)
+    f_tendon = w[:4] / (2 * math.pi)
+    f_ours = [m.frequency_hz for m in res.modes[:4]]
+    np.testing.assert_allclose(f_ours, f_tendon, rtol=1e-3)
+    assert res.modes[0].label == "surge"
+    assert res.equilibrium_pitch_rad == 0.0
+
+
+def _free_vibration_peaks(sc, T, dt=0.05):
+    m = MonolithicTLP.from_scenario(sc, dt=dt)
+    y, p = [], []
+    for _ in range(int(round(T / dt))):
+        m.step()
+        o = m.outputs()
+        y.append(o["hull_surge_m"])
+        p.append(o["hull_pitch_rad"])
+    ps, pp = welch_psd(np.array(y), dt, T), welch_psd(np.array(p), dt, T)
+    return ps, pp
+
+
+@pytest.mark.parametrize("case,T", [("case1", 100.0), ("case2", 400.0)])
+def test_modes_agree_with_free_vibration_psd_peaks_of_the_monolithic_reference(case, T):
+    sc = load_scenario(case).with_overrides({"run": {"forcing": "none", "initial_offset": 1.0}})
+    res = natural_modes(sc)
+    ps, pp = _free_vibration_peaks(sc, T)
+    fs = res.dominant("surge").frequency_hz
+    near = min(peak_frequencies(ps, f_min=2.5 * ps.df), key=lambda f: abs(f - fs))
+    assert abs(near - fs) <= ps.df, (near, fs, ps.df)
+    if case == "case2":
+        # the tilted heavy hull's pitch mode (0.14 Hz) shows in the pitch PSD
+        fp = res.dominant("pitch").frequency_hz
+        near = min(peak_frequencies(pp, f_min=2.5 * pp.df), key=lambda f: abs(f - fp))
+        assert abs(near - fp) <= pp.df, (near, fp, pp.df)
+
+
+def test_spring_modes_are_a_pendulum_with_the_hulls_pitch_coupling():
+    """Massless spring, Case 2: surge within 2 % of the pendulum sqrt(T / (L M)) (the tilted hull's
+    pitch coupling lowers it); the spring's surge is far from the beam's for Case 1 (2.4 vs 0.18 Hz)."""
+    sc = load_scenario("case2").with_overrides({"tendon": {"model": "spring"}})
+    res = natural_modes(sc)
+    f_pend = math.sqrt(res.equilibrium_tension_N / 470.0 / 4.53e6) / (2 * math.pi)
+    assert res.dominant("surge").frequency_hz == pytest.approx(f_pend, rel=0.02)
+    assert res.dominant("surge").frequency_hz < f_pend
+    c1 = natural_modes(load_scenario("case1").with_overrides({"tendon": {"model": "spring"}}))
+    assert c1.dominant("surge").frequency_hz > 10 * natural_modes(load_scenario("case1")).dominant("surge").frequency_hz
+
+
+def test_modes_command_prints_the_frequencies_and_writes_json(tmp_path, capsys):
+    out = tmp_path / "modes.json"
+    assert main(["modes", "case2", "-n", "3", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    res = natural_modes(load_scenario("case2"))
+    for m in res.modes[:3]:
+        assert f"{m.frequency_hz:.5f}" in text
+    import json
+    d = json.loads(out.read_text())
+    assert len(d["modes"][0]["shape"]) == len(d["heights_m"]) == 50
+    assert main(["modes", "nonexistent"]) == 2
+
+
+@pytest.mark.slow
+def test_spring_cosimulation_of_case2_converges_and_rings_at_its_modes(built_fmus, tmp_path):
+    """The heavy hull on the massless spring: `auto` picks the force/force scheme (docs/coupling.md); the
+    joint converges and the free vibration's PSD peaks sit on the linearised modes within the PSD's
+    resolution (the motion/force Newton left force residuals of 7e7 N here)."""
+    from orchestrator.master import CoSimulation
+    from orchestrator.runner import fmu_paths
+    T = 300.0
+    sc = load_scenario("case2").with_overrides({
+        "tendon": {"model": "spring", "max_substep": 0.05}, "hull": {"max_substep": 0.05},
+        "run": {"forcing": "none", "initial_offset": 1.0, "duration": T, "output_interval": 0.1}})
+    res = CoSimulation(sc, fmu_paths(built_fmus["waves"].parent, "spring"), tmp_path / "sp", progress=False).run()
+    assert res.status == "completed", res.message
+    assert res.diagnostics["coupling_scheme"] == "ijcsa"
+    assert res.diagnostics["max_coupling_residual"] < 1e-6      # m/s
+    d = np.genfromtxt(tmp_path / "sp" / "timeseries.csv", delimiter=",", names=True)
+    modes = natural_modes(sc)
+    for col, kind in (("hull_surge_m", "surge"), ("hull_pitch_rad", "pitch")):
+        p = welch_psd(d[col], 0.1, T)
+        f = modes.dominant(kind).frequency_hz
+        near = min(peak_frequencies(p, f_min=2.5 * p.df), key=lambda x: abs(x - f))
+        assert abs(near - f) <= p.df, (col, near, f)
