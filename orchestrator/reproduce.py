@@ -272,7 +272,8 @@ def evaluate_claims(an: dict, modes: dict, eq: dict, settings: dict, st) -> list
           "below the centre of buoyancy needed for stability.")
     vf = e2["upright_volume_factor"]
     claim("5b", "Case 2: with more hull volume it stays upright", "upright with more volume",
-          f"upright and stable from a volume factor of {_fmt(vf, 4)}", bool(math.isfinite(vf)),
+          f"upright and stable from a volume factor of {_fmt(vf, 4)} (the paper's "
+          f"{eq['case2']['volume_factor']:g})", bool(math.isfinite(vf)),
           "Found by root-finding the upright pitch stiffness in the volume factor (hull.volume_factor).")
     m1s = modes[("case1", "spring")]
     fs_spring = m1s.dominant("surge").frequency_hz
@@ -394,7 +395,8 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
         hp = HullProperties.from_mapping(base.hull_parameters())
         e = stable_equilibrium(hp, base["tendon"]["length"])
         eq[case] = {"pitch_rad": e.pitch, "tension_N": e.tension, "pitch_stiffness_Nm_rad": e.stiffness,
-                    "upright_volume_factor": upright_volume_factor(hp, base["tendon"]["length"])}
+                    "upright_volume_factor": upright_volume_factor(hp, base["tendon"]["length"]),
+                    "volume_factor": hp.volume_factor}
     claims = evaluate_claims(an, modes, eq, settings, st)
 
     # ---- figures
