@@ -107,8 +107,31 @@ def _cmd_ensemble(args) -> int:
     return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
 
 
+def _cmd_export_ssp(args) -> int:
+    from pathlib import Path
+
+    from orchestrator import build as _build
+    from orchestrator.runner import ensure_fmus
+    from orchestrator.scenario import load_scenario
+    from orchestrator.ssp import export_ssp
+
+    sc = load_scenario(args.scenario).with_overrides({
+        "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
+        "run": {"forcing": args.forcing, "duration": args.duration, "initial_offset": args.offset},
+        "build": {"tendon_nodes": args.nodes}})
+    if not args.dt > 0:
+        raise ValueError(f"--dt {args.dt}: the step must be > 0 s")
+    fmu_dir = args.fmu_dir or ensure_fmus(_build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"]),
+                                          log=lambda m: print(m, file=sys.stderr))
+    out = Path(args.out or f"{sc.name}.ssp")
+    export_ssp(sc, out, fmu_dir, step=args.dt)
+    print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange); "
+          f"run it with libcosim or fmpy (docs/other-tools.md)")
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
-    from orchestrator.coupling import ALGORITHMS
+    from orchestrator.coupling import SCHEMES
     from orchestrator.scenario import FORCING, TENDON_MODELS, preset_names
 
     p = argparse.ArgumentParser(
@@ -138,7 +161,7 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--output-interval", type=float, help="time between written rows [s]")
     r.add_argument("--nodes", type=int, help="tendon nodes (FMUs are built for it on first use)")
     r.add_argument("--strips", type=int, help="hull strips (FMUs are built for it on first use)")
-    r.add_argument("--coupling", choices=["auto", *sorted(ALGORITHMS)],
+    r.add_argument("--coupling", choices=SCHEMES,
                    help="coupling scheme (auto: newton-motion-force for the beam, ijcsa for the spring)")
     r.add_argument("--iterations", type=int, help="corrector iterations of the coupling scheme")
     r.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
@@ -191,6 +214,22 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
     e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_...)")
     e.set_defaults(func=_cmd_ensemble)
+
+    x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
+                       description="Write SystemStructure.ssd, the FMUs and the parameter set of a scenario into "
+                                   "an .ssp file (SSP 1.0) for a generic fixed-step master (libcosim, fmpy).")
+    x.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
+    x.add_argument("--dt", type=float, default=0.005, help="the importer's fixed step [s] (default: %(default)s)")
+    x.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
+    x.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
+    x.add_argument("--hs", type=float, help="significant wave height [m]")
+    x.add_argument("--seed", type=int, help="seed of the random phases")
+    x.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
+    x.add_argument("--duration", type=float, help="stop time written as the default experiment [s]")
+    x.add_argument("--nodes", type=int, help="tendon nodes")
+    x.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    x.add_argument("--out", help="the .ssp file to write (default: <scenario>.ssp)")
+    x.set_defaults(func=_cmd_export_ssp)
     return p
 
 

@@ -217,6 +217,10 @@ class ExplicitMotionForce(MotionForceNewton):
 
 
 ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
+# The explicit fixed-step (Jacobi) exchange of generic FMI masters: not a two-body algorithm but a way
+# of stepping the whole system, run by the master itself (orchestrator/master.py).
+JACOBI = "explicit-jacobi"
+SCHEMES = ("auto", *ALGORITHMS, JACOBI)
 
 
 def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgorithm:

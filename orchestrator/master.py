@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.coupling import ALGORITHMS, MotionForceNewton, make_algorithm
+from orchestrator.coupling import ALGORITHMS, JACOBI, MotionForceNewton, make_algorithm
 from orchestrator.recorder import CsvRecorder, Progress
 from orchestrator.scenario import resolve_coupling
 from orchestrator.slave import FmuError, Slave
@@ -93,6 +93,26 @@ def write_run_json(path: Path, scenario, result: RunResult, extra: dict | None =
     path.write_text(json.dumps(doc, indent=2, default=float))
 
 
+def expand_connections(sc, n_nodes: int, n_strips: int, jacobi: bool = False) -> list[tuple[str, str]]:
+    """The connections of ``system.toml`` for scenario ``sc``, expanded over their index ranges, as
+    ("fmu.variable", "fmu.variable") pairs; with ``jacobi`` also the hinge pair (the explicit
+    fixed-step exchange of generic FMI masters)."""
+    run = sc["run"]
+    flags = {"forcing_all": run["forcing"] == "all", "forcing_hull": run["forcing"] in ("hull", "all"),
+             "displaced_kinematics": bool(run["displaced_kinematics"]), "jacobi": jacobi}
+    ranges = {"tendon_nodes": n_nodes, "hull_strips": n_strips}
+    out = []
+    for c in load_system_description()["connection"]:
+        if "when" in c and not flags[c["when"]]:
+            continue
+        idx = range(1, ranges[c["range"]] + 1) if "range" in c else [None]
+        for i in idx:
+            for f in c.get("fields", [None]):
+                kw = {"f": f, "i": i, "j": (i + n_nodes) if i is not None else None}
+                out.append((c["from"].format(**kw), c["to"].format(**kw)))
+    return out
+
+
 class TendonShapeRecorder:
     """Streams snapshots of the tendon's node positions, read through FMI, to a long-format CSV."""
 
@@ -151,35 +171,24 @@ class CoSimulation:
                     raise InterfaceError(f"FMUs do not fit: the {name} FMU ({s.path.name}) has no variable {v!r}")
         self.NT, self.NH = NT, NH
 
-    def _connections(self):
-        run = self.sc["run"]
-        flags = {"forcing_all": run["forcing"] == "all", "forcing_hull": run["forcing"] in ("hull", "all"),
-                 "displaced_kinematics": bool(run["displaced_kinematics"])}
-        ranges = {"tendon_nodes": self.NT, "hull_strips": self.NH}
+    def _connections(self, jacobi: bool = False):
         groups: dict[tuple, tuple[list, list]] = {}
-        for c in load_system_description()["connection"]:
-            if "when" in c and not flags[c["when"]]:
-                continue
-            idx = range(1, ranges[c["range"]] + 1) if "range" in c else [None]
-            for i in idx:
-                for f in c.get("fields", [None]):
-                    kw = {"f": f, "i": i, "j": (i + self.NT) if i is not None else None}
-                    src, dst = c["from"].format(**kw), c["to"].format(**kw)
-                    sf, sv = src.split(".", 1)
-                    df, dv = dst.split(".", 1)
-                    ss, ds = self.slaves[sf], self.slaves[df]
-                    for s, v, want in ((ss, sv, "output"), (ds, dv, "input")):
-                        if not s.has(v):
-                            raise InterfaceError(f"FMUs do not fit: {s.name} FMU ({s.path.name}) has no variable {v!r}")
-                        if s.variables[v].causality != want:
-                            raise InterfaceError(f"FMUs do not fit: {s.name}.{v} is {s.variables[v].causality}, "
-                                                 f"a connection needs an {want}")
-                    us, ud = ss.variables[sv].unit, ds.variables[dv].unit
-                    if us != ud:
-                        raise InterfaceError(f"FMUs do not fit: {src} is in {us!r} but {dst} in {ud!r}")
-                    g = groups.setdefault((sf, df), ([], []))
-                    g[0].append(ss.variables[sv].valueReference)
-                    g[1].append(ds.variables[dv].valueReference)
+        for src, dst in expand_connections(self.sc, self.NT, self.NH, jacobi):
+            sf, sv = src.split(".", 1)
+            df, dv = dst.split(".", 1)
+            ss, ds = self.slaves[sf], self.slaves[df]
+            for s, v, want in ((ss, sv, "output"), (ds, dv, "input")):
+                if not s.has(v):
+                    raise InterfaceError(f"FMUs do not fit: {s.name} FMU ({s.path.name}) has no variable {v!r}")
+                if s.variables[v].causality != want:
+                    raise InterfaceError(f"FMUs do not fit: {s.name}.{v} is {s.variables[v].causality}, "
+                                         f"a connection needs an {want}")
+            us, ud = ss.variables[sv].unit, ds.variables[dv].unit
+            if us != ud:
+                raise InterfaceError(f"FMUs do not fit: {src} is in {us!r} but {dst} in {ud!r}")
+            g = groups.setdefault((sf, df), ([], []))
+            g[0].append(ss.variables[sv].valueReference)
+            g[1].append(ds.variables[dv].valueReference)
         self.links = {k: (self.slaves[k[0]], v[0], self.slaves[k[1]], v[1]) for k, v in groups.items()}
 
     def _transfer(self, src: str, dst: str):
@@ -188,25 +197,43 @@ class CoSimulation:
             s, sv, d, dv = link
             d.set_real(dv, s.get_real(sv))
 
-    def _initialize(self):
+    def _initialize(self, hold: float = 0.0):
+        """Initialise the FMUs in turn. ``hold`` > 0 sets every FMU's ``hold_inputs_until``: steps before
+        it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so)."""
         sc, run = self.sc, self.sc["run"]
+        extra = {"hold_inputs_until": hold} if hold else {}
         hp = sc.hull_parameters()
         hp["inertia_volume_scaling"] = bool(hp["inertia_volume_scaling"])
         tl = sc["tendon"]["length"]
-        # 1. the hull's static equilibrium about the tendon top gives the top tension
-        probe = Slave(self.paths["hull"], "hull_equilibrium")
-        try:
-            probe.initialize(0.0, {**hp, "initial_hinge_height": tl, "hinge_mode": "fixed"})
-            T0 = probe.get(["tension_demand"])["tension_demand"]
-        finally:
-            probe.close()
+        # 1. the hull's static equilibrium about the tendon top gives the top tension; with an initial
+        # offset the top sits lower (the setdown), so the tension is taken again there: the fixed point
+        # an importer's initialisation-mode exchange converges to (libcosim's does)
+        def tension_at(height):
+            probe = Slave(self.paths["hull"], "hull_equilibrium")
+            try:
+                probe.initialize(0.0, {**hp, "initial_hinge_height": height, "hinge_mode": "fixed"})
+                return probe.get(["tension_demand"])["tension_demand"]
+            finally:
+                probe.close()
+
+        T0 = tension_at(tl)
+        if run["initial_offset"]:
+            t_probe = Slave(self.paths["tendon"], "tendon_shape")
+            try:
+                t_probe.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"]},
+                                   inputs={"hinge_fx": T0, "hinge_fy": 0.0})
+                T0 = tension_at(t_probe.get(["hinge_x"])["hinge_x"])
+            finally:
+                t_probe.close()
         # 2. the tendon in its static shape under that tension (with the initial offset)
-        self.tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"]},
+        self.tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"], **extra},
                                inputs={"hinge_fx": T0, "hinge_fy": 0.0})
-        top = self.tendon.get(["hinge_x", "hinge_y"])
+        top = self.tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
         # 3. the hull on the tendon's top, at its pitch equilibrium there
         self.hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
-                                   "hinge_mode": self.hull_mode}, inputs={"hinge_fx": T0})
+                                   "hinge_mode": self.hull_mode, **extra},
+                             inputs={"hinge_fx": T0, "hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
+                                     "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"]})
         T0 = self.hull.get(["tension_demand"])["tension_demand"]
         # 4. the wave field, with the stations where the bodies are
         station = {}
@@ -218,8 +245,55 @@ class CoSimulation:
         for k in range(1, self.NH + 1):
             station[f"station[{self.NT + k}].x"] = hs[f"strip[{k}].x"]
             station[f"station[{self.NT + k}].y"] = hs[f"strip[{k}].y"]
-        self.waves.initialize(0.0, sc.waves_parameters(), inputs=station)
+        self.waves.initialize(0.0, {**sc.waves_parameters(), **extra}, inputs=station)
         return np.array([T0, 0.0])
+
+    def _jacobi_steps(self, n_steps, H, every, recorder, diag):
+        """The explicit fixed-step exchange of generic FMI masters (libcosim's fixed-step algorithm,
+        fmpy's SSP runner): every input takes the connected output at t_n, then every FMU steps.
+        The hull follows, over [t_n, t_n + H], the hinge state the tendon had at t_n. Yields t_n+1."""
+        tl = self.sc["tendon"]["length"]
+        hull_out = self.hull.vrs(["hinge_x", "hinge_y", "pitch", "cm_y", "reaction_fx", "reaction_fy"])
+        ten_out = self.tendon.vrs(["probe_y", "setdown"])
+        eta_vr = self.waves.vrs(["eta"])
+        progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
+        clock = time.perf_counter
+
+        def row(t):
+            hx, hy, ph, cy, fx, fy = self.hull.get_real(hull_out)
+            py, sd = self.tendon.get_real(ten_out)
+            return {"time_s": t, "hull_surge_m": hy, "hull_heave_m": hx - tl, "hull_pitch_rad": ph,
+                    "top_tension_N": fx, "eta_m": self.waves.get_real(eta_vr)[0], "tendon_surge_282m_m": py,
+                    "hinge_fy_N": fy, "hull_cm_surge_m": cy, "setdown_m": sd, "joint_residual_m_s": 0.0,
+                    "force_residual_N": 0.0, "energy_residual_J": 0.0}
+
+        if recorder:
+            recorder.write(row(0.0))
+        for n in range(n_steps):
+            t = n * H
+            c0 = clock()
+            # every input from the outputs at t_n, before anything steps
+            values = {k: s.get_real(sv) for k, (s, sv, d, dv) in self.links.items()}
+            for k, (s, sv, d, dv) in self.links.items():
+                d.set_real(dv, values[k])
+            c1 = clock()
+            self.waves.do_step(t, H)
+            c2 = clock()
+            self.hull.do_step(t, H)
+            c3 = clock()
+            self.tendon.do_step(t, H)
+            c4 = clock()
+            self.timing["master"] += c1 - c0
+            self.timing["waves"] += c2 - c1
+            self.timing["hull"] += c3 - c2
+            self.timing["tendon"] += c4 - c3
+            t1 = (n + 1) * H
+            if recorder and (n + 1) % every == 0:
+                recorder.write(row(t1))
+            diag["macro_steps"] = n + 1
+            progress.update(t1)
+            yield t1
+        progress.done()
 
     def _shape_recorder(self, H):
         """The tendon's deflected shape every ``run.shape_interval`` seconds, to ``tendon_shape.csv`` in
@@ -247,86 +321,97 @@ class CoSimulation:
         self._open()
         try:
             self._check_interfaces()
-            self._connections()
             coupling = resolve_coupling(sc)
             diag["coupling_scheme"] = coupling
-            scheme = ALGORITHMS.get(coupling)
-            if scheme is None:
-                raise InterfaceError(f"unknown coupling scheme {coupling!r}: choose one of {', '.join(ALGORITHMS)}")
-            motion = issubclass(scheme, MotionForceNewton)
-            self.hull_mode = "prescribed" if motion else "free"
-            lam0 = self._initialize()
-            hull_extra = ["hinge_x", "hinge_y", "pitch", "cm_y"]
-            hull_body = FmuMotionBody(self.hull, extra=hull_extra) if motion else FmuForceBody(self.hull, hull_extra)
-            tendon_body = FmuForceBody(self.tendon, extra=["probe_y", "setdown"])
-            options = {"beta": run["coupling_beta"], "iterations": run["coupling_iterations"]}
-            if motion:
-                options["rel_tol"] = run["coupling_rel_tol"]
-            elif coupling == "ijcsa":
-                options["tol"] = run["coupling_joint_tol"]
-            algo = make_algorithm(coupling, hull_body, tendon_body, lam0, **options)
-            if self.out_dir is not None:
-                self.out_dir.mkdir(parents=True, exist_ok=True)
-                recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
-            eta_vr = self.waves.vrs(["eta"])
-            first = self.hull.get(["hinge_x", "hinge_y", "pitch", "cm_y"])
-            tfirst = self.tendon.get(["probe_y", "setdown"])
-            row = {"time_s": 0.0, "hull_surge_m": first["hinge_y"], "hull_heave_m": first["hinge_x"] - tl,
-                   "hull_pitch_rad": first["pitch"], "top_tension_N": lam0[0], "eta_m": 0.0,
-                   "tendon_surge_282m_m": tfirst["probe_y"], "hinge_fy_N": lam0[1],
-                   "hull_cm_surge_m": first["cm_y"], "setdown_m": tfirst["setdown"], "joint_residual_m_s": 0.0,
-                   "force_residual_N": 0.0, "energy_residual_J": 0.0}
-            if recorder:
-                recorder.write(row)
-            shapes, shape_every = self._shape_recorder(H)
-            if shapes:
-                shapes.snapshot(0.0)
-            progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
-            res2 = 0.0
-            clock = time.perf_counter
-            for n in range(n_steps):
-                t = n * H
-                t_now = t
-                c0 = clock()
-                self._transfer("waves", "tendon")
-                self._transfer("waves", "hull")
-                c1 = clock()
-                rep = algo.step(t, H)
-                c2 = clock()
-                self._transfer("hull", "waves")
-                self._transfer("tendon", "waves")
-                self.waves.do_step(t, H)
-                c3 = clock()
-                self.timing["master"] += (c1 - c0)
-                self.timing["waves"] += (c3 - c2)
-                self.timing["coupling"] += (c2 - c1)
-                t_now = (n + 1) * H
-                diag["max_coupling_residual"] = max(diag["max_coupling_residual"], rep.residual)
-                diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
-                diag["energy_residual_sum_J"] += rep.energy_residual
-                diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
-                diag["corrector_iterations"] += rep.iterations
-                res2 += rep.residual**2
-                if recorder and (n + 1) % every == 0:
-                    hx = hull_body.read_extra()
-                    tx = tendon_body.read_extra()
-                    recorder.write({"time_s": t_now, "hull_surge_m": hx["hinge_y"], "hull_heave_m": hx["hinge_x"] - tl,
-                                    "hull_pitch_rad": hx["pitch"], "top_tension_N": rep.force[0],
-                                    "eta_m": self.waves.get_real(eta_vr)[0],
-                                    "tendon_surge_282m_m": tx["probe_y"], "hinge_fy_N": rep.force[1],
-                                    "hull_cm_surge_m": hx["cm_y"], "setdown_m": tx["setdown"],
-                                    "joint_residual_m_s": 0.0 if motion else rep.residual,
-                                    "force_residual_N": rep.residual if motion else 0.0,
-                                    "energy_residual_J": rep.energy_residual})
-                if shapes and (n + 1) % shape_every == 0:
-                    shapes.snapshot(t_now)
-                self.timing["master"] += clock() - c3
-                progress.update(t_now)
-            diag["macro_steps"] = n_steps
-            diag["residual_unit"] = "N (force residual |R - lam|)" if motion else "m/s (joint residual |g|)"
-            diag["rms_coupling_residual"] = math.sqrt(res2 / max(n_steps, 1))
-            progress.update(t_now, force=True)
-            progress.done()
+            if coupling == JACOBI:
+                self._connections(jacobi=True)
+                self.hull_mode = "prescribed"
+                self._initialize(hold=H / 2)
+                if self.out_dir is not None:
+                    self.out_dir.mkdir(parents=True, exist_ok=True)
+                    recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
+                for t_now in self._jacobi_steps(n_steps, H, every, recorder, diag):
+                    pass
+                self.timing.pop("coupling", None)
+            else:
+                self._connections()
+                scheme = ALGORITHMS.get(coupling)
+                if scheme is None:
+                    raise InterfaceError(f"unknown coupling scheme {coupling!r}: choose one of {', '.join(ALGORITHMS)}")
+                motion = issubclass(scheme, MotionForceNewton)
+                self.hull_mode = "prescribed" if motion else "free"
+                lam0 = self._initialize()
+                hull_extra = ["hinge_x", "hinge_y", "pitch", "cm_y"]
+                hull_body = FmuMotionBody(self.hull, extra=hull_extra) if motion else FmuForceBody(self.hull, hull_extra)
+                tendon_body = FmuForceBody(self.tendon, extra=["probe_y", "setdown"])
+                options = {"beta": run["coupling_beta"], "iterations": run["coupling_iterations"]}
+                if motion:
+                    options["rel_tol"] = run["coupling_rel_tol"]
+                elif coupling == "ijcsa":
+                    options["tol"] = run["coupling_joint_tol"]
+                algo = make_algorithm(coupling, hull_body, tendon_body, lam0, **options)
+                if self.out_dir is not None:
+                    self.out_dir.mkdir(parents=True, exist_ok=True)
+                    recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
+                eta_vr = self.waves.vrs(["eta"])
+                first = self.hull.get(["hinge_x", "hinge_y", "pitch", "cm_y"])
+                tfirst = self.tendon.get(["probe_y", "setdown"])
+                row = {"time_s": 0.0, "hull_surge_m": first["hinge_y"], "hull_heave_m": first["hinge_x"] - tl,
+                       "hull_pitch_rad": first["pitch"], "top_tension_N": lam0[0], "eta_m": 0.0,
+                       "tendon_surge_282m_m": tfirst["probe_y"], "hinge_fy_N": lam0[1],
+                       "hull_cm_surge_m": first["cm_y"], "setdown_m": tfirst["setdown"], "joint_residual_m_s": 0.0,
+                       "force_residual_N": 0.0, "energy_residual_J": 0.0}
+                if recorder:
+                    recorder.write(row)
+                shapes, shape_every = self._shape_recorder(H)
+                if shapes:
+                    shapes.snapshot(0.0)
+                progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
+                res2 = 0.0
+                clock = time.perf_counter
+                for n in range(n_steps):
+                    t = n * H
+                    t_now = t
+                    c0 = clock()
+                    self._transfer("waves", "tendon")
+                    self._transfer("waves", "hull")
+                    c1 = clock()
+                    rep = algo.step(t, H)
+                    c2 = clock()
+                    self._transfer("hull", "waves")
+                    self._transfer("tendon", "waves")
+                    self.waves.do_step(t, H)
+                    c3 = clock()
+                    self.timing["master"] += (c1 - c0)
+                    self.timing["waves"] += (c3 - c2)
+                    self.timing["coupling"] += (c2 - c1)
+                    t_now = (n + 1) * H
+                    diag["max_coupling_residual"] = max(diag["max_coupling_residual"], rep.residual)
+                    diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
+                    diag["energy_residual_sum_J"] += rep.energy_residual
+                    diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
+                    diag["corrector_iterations"] += rep.iterations
+                    res2 += rep.residual**2
+                    if recorder and (n + 1) % every == 0:
+                        hx = hull_body.read_extra()
+                        tx = tendon_body.read_extra()
+                        recorder.write({"time_s": t_now, "hull_surge_m": hx["hinge_y"], "hull_heave_m": hx["hinge_x"] - tl,
+                                        "hull_pitch_rad": hx["pitch"], "top_tension_N": rep.force[0],
+                                        "eta_m": self.waves.get_real(eta_vr)[0],
+                                        "tendon_surge_282m_m": tx["probe_y"], "hinge_fy_N": rep.force[1],
+                                        "hull_cm_surge_m": hx["cm_y"], "setdown_m": tx["setdown"],
+                                        "joint_residual_m_s": 0.0 if motion else rep.residual,
+                                        "force_residual_N": rep.residual if motion else 0.0,
+                                        "energy_residual_J": rep.energy_residual})
+                    if shapes and (n + 1) % shape_every == 0:
+                        shapes.snapshot(t_now)
+                    self.timing["master"] += clock() - c3
+                    progress.update(t_now)
+                diag["macro_steps"] = n_steps
+                diag["residual_unit"] = "N (force residual |R - lam|)" if motion else "m/s (joint residual |g|)"
+                diag["rms_coupling_residual"] = math.sqrt(res2 / max(n_steps, 1))
+                progress.update(t_now, force=True)
+                progress.done()
         except FmuError as exc:
             status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
         finally:

@@ -164,8 +164,8 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("run.coupling_beta", r["coupling_beta"], 0.0, 2.0)
         check_range("run.coupling_rel_tol", r["coupling_rel_tol"], 0.0, 1.0)
         check_range("run.coupling_joint_tol", r["coupling_joint_tol"], 0.0, unit="m/s")
-        from orchestrator.coupling import ALGORITHMS
-        check_choice("run.coupling", r["coupling"], ("auto", *ALGORITHMS))
+        from orchestrator.coupling import SCHEMES
+        check_choice("run.coupling", r["coupling"], SCHEMES)
         check_int("build.tendon_nodes", d["build"]["tendon_nodes"], 2, 2000)
         check_int("build.hull_strips", d["build"]["hull_strips"], 1, 1000)
         if abs(w["depth"] - d["hull"]["water_depth"]) > 1e-9:

@@ -149,12 +149,15 @@ class Slave:
                    inputs: dict | None = None, stop_time: float | None = None):
         """setupExperiment, parameters and start inputs, then initialisation mode in and out."""
         self._call("setupExperiment", startTime=start_time, stopTime=stop_time)
+        # what was applied, for whoever writes this system for another tool (orchestrator/ssp.py)
+        self.applied = {**(parameters or {}), **(inputs or {})}
         if parameters:
             self.set(parameters)
-        self._call("enterInitializationMode")
-        self._initialized = True
+        # inputs before initialisation mode, as an SSP importer applies start values
         if inputs:
             self.set(inputs)
+        self._call("enterInitializationMode")
+        self._initialized = True
         self._call("exitInitializationMode")
 
     def do_step(self, t: float, h: float):

@@ -162,6 +162,32 @@ class TlpSlave(Fmi2Slave):
                 getattr(self, attr)[ix] = vals[pos]
 
     # ------------------------------------------------------------- errors
+    # ------------------------------------------------------------- input hold
+    def declare_input_hold(self):
+        """The ``hold_inputs_until`` parameter: steps that start before it use the inputs as they were
+        at the end of initialisation, whatever the importer sets. For importers that feed every input a
+        zero before the first step instead of the connected outputs (fmpy's SSP runner does):
+        ``hold_inputs_until = H / 2`` makes the first step start from the consistent initial values."""
+        self.parameter("hold_inputs_until", 0.0, "s",
+                       "Steps starting before this time [s] ignore the inputs and keep their values at the "
+                       "end of initialisation (for importers that zero the inputs before the first step)")
+        self._input_snapshot = None
+
+    def snapshot_inputs(self, **override):
+        """Remember every input's value at the end of initialisation (``override``: attribute values to
+        hold instead, where the model knows better than an importer's initialisation-mode exchange)."""
+        attrs = {self._slots[vr][0] for vr, v in self.vars.items()
+                 if v.causality == Fmi2Causality.input and vr in self._slots}
+        self._input_snapshot = {a: np.array(override.get(a, getattr(self, a)), dtype=float, copy=True)
+                                for a in attrs}
+
+    def hold_inputs(self, current_time: float):
+        """Restore the initial inputs for a step that starts before ``hold_inputs_until``."""
+        snap = getattr(self, "_input_snapshot", None)
+        if snap and current_time < self.hold_inputs_until - 1e-12:
+            for a, v in snap.items():
+                setattr(self, a, float(v) if v.ndim == 0 else v.copy())
+
     def discard(self, exc: BaseException, where: str) -> bool:
         """Report an error raised during a step and return False (fmi2Discard).
 

@@ -39,6 +39,7 @@ class TlpHull(TlpSlave):
         super().__init__(**kwargs)
         self.n_strips = int(n_strips)
         C = Fmi2Causality
+        self.declare_input_hold()
         d = HullProperties()
         for name, unit, what in (("length", "m", "Hull length LH"), ("outer_diameter", "m", "Outer diameter DH"),
                                  ("inner_diameter", "m", "Inner diameter (not used by the dynamics)"),
@@ -62,9 +63,9 @@ class TlpHull(TlpSlave):
         self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
         self.parameter("initial_pitch_mode", "equilibrium", "",
                        "equilibrium: the stable static pitch about the initial hinge; given: initial_pitch", str)
-        self.parameter("hinge_mode", "free", "",
-                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out; "
-                       "prescribed: hinge end state in, step-average reaction and impedance out", str)
+        self.parameter("hinge_mode", "prescribed", "",
+                       "prescribed (default): hinge end state in, step-average reaction and impedance out; "
+                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
         for name, unit, what in (("hinge_x_end", "m", "prescribed mode: hinge height at the step's end"),
@@ -95,8 +96,8 @@ class TlpHull(TlpSlave):
                                  ("fluid_fx", "N", "Vertical Morison force on the column"),
                                  ("fluid_fy", "N", "Horizontal Morison force on the column"),
                                  ("fluid_moment", "N.m", "Morison moment about the hinge"),
-                                 ("reaction_fx", "N", "With a fixed hinge: vertical force on the tendon top"),
-                                 ("reaction_fy", "N", "With a fixed hinge: lateral force on the tendon top"),
+                                 ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed: its step average"),
+                                 ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step average"),
                                  ("kinetic_energy", "J", "Kinetic energy of the hull")):
             self.scalar(name, C.output, 0.0, unit, what)
         self.hinge_x = 470.0
@@ -149,21 +150,43 @@ class TlpHull(TlpSlave):
             for name, i, j, _ in _COMPLIANCE_V:
                 setattr(self, name, float(compliance.velocity[i, j]))
 
+    def _build(self):
+        props = self._props()
+        mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
+        check_choice("hinge_mode", self.hinge_mode, ("free", "fixed", "prescribed"))
+        pitch = self.initial_pitch
+        if mode == "equilibrium":
+            pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
+        self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch, self.hinge_mode)
+        check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
+        if self.hinge_mode != "free":
+            # at rest the hinge takes what the hull's forces leave: the reaction output starts
+            # consistent (a fixed-step master hands it to the tendon before the first step)
+            m = self.model
+            Q = m.forces(m.q, m.qd, self.eta, StripKinematics(self._u, self._w, self._du, self._dw))[0]
+            m.reaction = np.array([Q[0], Q[1]], dtype=float)
+        self._publish()
+
+    def enter_initialization_mode(self):
+        # outputs valid already in initialisation mode, for importers that exchange values then
+        # (libcosim does); parameters not yet set are no error here, exit_initialization_mode reports
+        try:
+            self._build()
+        except Exception:  # noqa: BLE001
+            self.model = None
+
     def exit_initialization_mode(self):
         try:
-            props = self._props()
-            mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
-            check_choice("hinge_mode", self.hinge_mode, ("free", "fixed", "prescribed"))
-            pitch = self.initial_pitch
-            if mode == "equilibrium":
-                pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
-            self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch, self.hinge_mode)
-            check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
-            self._publish()
+            self._build()
+            # a first step under hold_inputs_until keeps the hinge where the hull starts (on the
+            # tendon's top), whatever an importer exchanged during initialisation
+            self.snapshot_inputs(hinge_x_end=self.hinge_x, hinge_y_end=self.hinge_y, hinge_vx_end=self.hinge_vx,
+                                 hinge_vy_end=self.hinge_vy)
         except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
             self.fail(exc, "initialisation")
 
     def do_step(self, current_time, step_size):
+        self.hold_inputs(current_time)
         saved = self.model.get_state()
         try:
             self.model.t = current_time

@@ -36,6 +36,7 @@ class TendonFmuBase(TlpSlave):
         super().__init__(**kwargs)
         self.n_nodes = int(n_nodes)
         C = Fmi2Causality
+        self.declare_input_hold()
         self.parameter("probe_height", 282.0, "m", "Height above the sea floor where probe_y is reported")
         self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)")
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top (tension)")
@@ -92,16 +93,29 @@ class TendonFmuBase(TlpSlave):
             for name, i, j in _COMPLIANCE_V:
                 setattr(self, name, float(compliance.velocity[i, j]))
 
+    def _build(self):
+        check_range("probe_height", self.probe_height, 0.0, unit="m")
+        self.model = self.make_model()
+        self.model.check_tension(self.hinge_fx)
+        self._publish()
+
+    def enter_initialization_mode(self):
+        # outputs valid already in initialisation mode, for importers that exchange values then
+        # (libcosim does); exit_initialization_mode reports what is wrong
+        try:
+            self._build()
+        except Exception:  # noqa: BLE001
+            self.model = None
+
     def exit_initialization_mode(self):
         try:
-            check_range("probe_height", self.probe_height, 0.0, unit="m")
-            self.model = self.make_model()
-            self.model.check_tension(self.hinge_fx)
-            self._publish()
+            self._build()
+            self.snapshot_inputs()
         except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
             self.fail(exc, "initialisation")
 
     def do_step(self, current_time, step_size):
+        self.hold_inputs(current_time)
         saved = self.model.get_state()
         try:
             rates = self._history.rates(current_time, self._du, self._dw)

@@ -33,6 +33,7 @@ class TlpWaves(TlpSlave):
         super().__init__(**kwargs)
         self.n_stations = int(n_stations)
         C = Fmi2Causality
+        self.declare_input_hold()
         self.parameter("spectrum", "pierson-moskowitz", "", "Spectrum: pierson-moskowitz or jonswap", str)
         self.parameter("Hs", 9.0, "m", "Significant wave height; 0 gives calm water")
         self.parameter("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs")
@@ -79,10 +80,12 @@ class TlpWaves(TlpSlave):
             check_range("Hs", self.Hs, 0.0, unit="m")
             self._field = self._make_field()
             self._update(getattr(self, "_t0", 0.0))
+            self.snapshot_inputs()
         except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
             self.fail(exc, "initialisation")
 
     def do_step(self, current_time, step_size):
+        self.hold_inputs(current_time)
         try:
             self._update(current_time + step_size)
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step

@@ -1,0 +1,184 @@
+"""Export a scenario as an SSP 1.0 file (System Structure and Parameterization), for other FMI tools.
+
+The ``.ssp`` is a zip with ``SystemStructure.ssd`` (the three FMUs, their
+connectors and connections, one parameter set per component inline) and
+``resources/``: the FMUs and ``tlp.ssv``, the same values as one system-level
+parameter set with ``component.variable`` names (the form
+``fmpy.ssp.simulation.simulate_ssp(parameter_set=...)`` takes).
+
+A generic FMI master exchanges every connection once per step, all FMUs
+stepping from the values at t_n (Jacobi): the hinge pair is then a plain
+connection, tendon top state to hull (``hinge_x`` -> ``hinge_x_end`` ...) and
+hull reaction to tendon. Our master runs the same exchange with
+``--coupling explicit-jacobi``. The values are those our master's own
+initialisation applies (the hull's static equilibrium, the tendon's static
+shape under its tension, the wave stations at the bodies), and every
+connected input starts at the value of its source after initialisation,
+so the first step is consistent whichever way an importer initialises.
+``hold_inputs_until = H/2`` makes the first step use the values of the
+initialisation, in our master as in an importer that zeroes inputs before
+the first step (fmpy's SSP runner does) or one that transfers outputs first
+(libcosim does).
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
+
+from orchestrator.coupling import JACOBI
+
+__all__ = ["export_ssp", "NS", "parameter_values"]
+
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+# the conventional prefixes: libcosim's parser matches "ssd:..." tags literally
+for _p, _u in NS.items():
+    register_namespace(_p, _u)
+_FMU_TYPE = "application/x-fmu-sharedlibrary"
+_SSV_TYPE = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean", "String": "String", "Enumeration": "Integer"}
+
+
+MONITORED = [("hull", "hinge_y"), ("hull", "hinge_x"), ("hull", "pitch"), ("hull", "reaction_fx"),
+             ("hull", "reaction_fy"), ("tendon", "probe_y"), ("tendon", "setdown"), ("waves", "eta")]
+
+
+def _q(prefix, tag):
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
+    """Initialise the system once, as our master does, and return (values per component
+    {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
+    from orchestrator.master import CoSimulation, expand_connections
+    from orchestrator.runner import fmu_paths
+    sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
+    cs = CoSimulation(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), None, progress=False)
+    cs._open()
+    try:
+        cs._check_interfaces()
+        cs._connections(jacobi=True)
+        cs.hull_mode = "prescribed"
+        cs._initialize(hold=step / 2)
+        values = {k: dict(getattr(s, "applied", {})) for k, s in cs.slaves.items()}
+        conns = expand_connections(sc, cs.NT, cs.NH, jacobi=True)
+        # a connected input our initialisation did not set starts at its source's value
+        for src, dst in conns:
+            sf, sv = src.split(".", 1)
+            df, dv = dst.split(".", 1)
+            values[df].setdefault(dv, float(cs.slaves[sf].get([sv])[sv]))
+        tables = {k: s.variables for k, s in cs.slaves.items()}
+        paths = {k: s.path for k, s in cs.slaves.items()}
+    finally:
+        for s in cs.slaves.values():
+            s.close()
+    return values, conns, {"variables": tables, "paths": paths}
+
+
+def _ssv_value(parent, typ, value):
+    t = _SSV_TYPE[typ]
+    el = SubElement(parent, _q("ssv", t))
+    if t == "Boolean":
+        el.set("value", "true" if bool(value) else "false")
+    elif t == "Integer":
+        el.set("value", str(int(value)))
+    elif t == "Real":
+        el.set("value", repr(float(value)))
+    else:
+        el.set("value", str(value))
+
+
+def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> Element:
+    ps = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
+    params = SubElement(ps, _q("ssv", "Parameters"))
+    for var, val in sorted(values.items()):
+        p = SubElement(params, _q("ssv", "Parameter"), {"name": prefix + var})
+        _ssv_value(p, table[var].type, val)
+    return ps
+
+
+def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None,
+               strings_for_fmpy: bool = False) -> Path:
+    """Write ``sc`` as an SSP file at ``out`` (FMUs from ``fmu_dir``), for a fixed step ``step`` [s].
+    ``tlp.ssv`` leaves out String variables unless ``strings_for_fmpy`` (fmpy 0.3.32 cannot set them;
+    they are checked to equal the FMUs' defaults, so nothing is lost)."""
+    out = Path(out)
+    values, conns, info = parameter_values(sc, fmu_dir, step)
+    tables, paths = info["variables"], info["paths"]
+    for comp, vals in values.items():
+        for var, val in vals.items():
+            v = tables[comp][var]
+            if v.type == "String" and not strings_for_fmpy and str(val) != str(v.start):
+                raise ValueError(f"{comp}.{var} = {val!r} differs from the FMU's default {v.start!r}, and "
+                                 "fmpy's SSP runner cannot set String variables: change the FMU's default")
+    root = Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": f"tlp_{sc.name}",
+                                                             "generationTool": "tlp-cosim export-ssp"})
+    system = SubElement(root, _q("ssd", "System"), {"name": "tlp",
+                                                    "description": sc["scenario"]["description"] or sc.name})
+    elements = SubElement(system, _q("ssd", "Elements"))
+    used: dict[str, dict[str, str]] = {c: {} for c in values}
+    for src, dst in conns:
+        sf, sv = src.split(".", 1)
+        df, dv = dst.split(".", 1)
+        used[sf][sv] = "output"
+        used[df][dv] = "input"
+    # outputs worth watching, declared as connectors so that importers record them (fmpy's SSP runner
+    # returns connectors only)
+    for comp, var in MONITORED:
+        used[comp].setdefault(var, "output")
+    units = set()
+    for comp in ("waves", "hull", "tendon"):
+        c = SubElement(elements, _q("ssd", "Component"), {"name": comp, "type": _FMU_TYPE,
+                                                          "source": f"resources/{paths[comp].name}"})
+        cons = SubElement(c, _q("ssd", "Connectors"))
+        for var, kind in used[comp].items():
+            con = SubElement(cons, _q("ssd", "Connector"), {"name": var, "kind": kind})
+            unit = tables[comp][var].unit
+            r = SubElement(con, _q("ssc", "Real"))
+            if unit:
+                r.set("unit", unit)
+                units.add(unit)
+        pb = SubElement(SubElement(c, _q("ssd", "ParameterBindings")), _q("ssd", "ParameterBinding"))
+        pv = SubElement(pb, _q("ssd", "ParameterValues"))
+        pv.append(_parameter_set(values[comp], tables[comp], comp))
+    cx = SubElement(system, _q("ssd", "Connections"))
+    for src, dst in conns:
+        sf, sv = src.split(".", 1)
+        df, dv = dst.split(".", 1)
+        SubElement(cx, _q("ssd", "Connection"), {"startElement": sf, "startConnector": sv,
+                                                 "endElement": df, "endConnector": dv})
+    from fmus.common.fmi_adapter import _BASE_UNITS
+    if units:
+        ud = SubElement(root, _q("ssd", "Units"))
+        for u in sorted(units):
+            el = SubElement(ud, _q("ssc", "Unit"), {"name": u})
+            SubElement(el, _q("ssc", "BaseUnit"), {k: str(v) for k, v in _BASE_UNITS.get(u, {}).items()})
+    SubElement(root, _q("ssd", "DefaultExperiment"),
+               {"startTime": "0.0", "stopTime": repr(float(stop_time or sc["run"]["duration"]))})
+    indent(root)
+    ssd = b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8")
+    # one system-level parameter set with component.variable names (fmpy's parameter_set)
+    flat_root = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": "tlp"})
+    params = SubElement(flat_root, _q("ssv", "Parameters"))
+    for comp in ("waves", "hull", "tendon"):
+        for var, val in sorted(values[comp].items()):
+            typ = tables[comp][var].type
+            if typ == "String" and not strings_for_fmpy:
+                continue
+            p = SubElement(params, _q("ssv", "Parameter"), {"name": f"{comp}.{var}"})
+            _ssv_value(p, typ, val)
+    indent(flat_root)
+    ssv = b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(flat_root, encoding="utf-8")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp) / out.name
+        with zipfile.ZipFile(t, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("SystemStructure.ssd", ssd)
+            z.writestr("resources/tlp.ssv", ssv)
+            for comp in ("waves", "hull", "tendon"):
+                z.write(paths[comp], f"resources/{paths[comp].name}")
+        shutil.move(str(t), out)
+    return out

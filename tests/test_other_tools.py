@@ -1,0 +1,129 @@
+"""The FMUs outside our master: the SSP export against its schema, the same system run by fmpy's SSP runner
+and by libcosim (Open Simulation Platform) against our master running the same explicit exchange, and
+several FMUs (two of one kind) in one process."""
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.master import CoSimulation
+from orchestrator.runner import fmu_paths
+from orchestrator.scenario import load_scenario
+from orchestrator.ssp import export_ssp
+
+pytestmark = pytest.mark.xdist_group("ssp")
+H = 0.005
+T = 5.0
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(built_fmus):
+    return built_fmus["waves"].parent
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario("light-hull").with_overrides({"run": {"duration": T}})
+
+
+@pytest.fixture(scope="module")
+def ssp(fmu_dir, scenario, tmp_path_factory):
+    return export_ssp(scenario, tmp_path_factory.mktemp("ssp") / "light.ssp", fmu_dir, step=H)
+
+
+@pytest.fixture(scope="module")
+def ours(fmu_dir, scenario, tmp_path_factory):
+    """Our master running the explicit Jacobi exchange: hull surge after each step."""
+    out = tmp_path_factory.mktemp("jacobi")
+    sc = scenario.with_overrides({"run": {"coupling": "explicit-jacobi", "output_interval": H}})
+    res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), out, progress=False).run()
+    assert res.status == "completed", res.message
+    return np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)["hull_surge_m"][1:]
+
+
+# timeseries.csv holds 10 significant digits: |surge| <= 2 m rounds to within 1e-9 m
+ROUNDING = 1e-9
+
+
+def test_ssp_validates_against_the_ssp_schema(ssp):
+    from fmpy.ssp.ssd import read_ssd, read_ssv
+    ssd = read_ssd(str(ssp), validate=True)       # fmpy ships the SSP 1.0 XSDs and validates with them
+    assert {c.name for c in ssd.system.elements} == {"waves", "hull", "tendon"}
+    with tempfile.TemporaryDirectory() as tmp:
+        zipfile.ZipFile(ssp).extract("resources/tlp.ssv", tmp)
+        ps = read_ssv(str(Path(tmp) / "resources/tlp.ssv"), validate=True)
+    names = {p.name for p in ps.parameters}
+    assert {"hull.mass", "tendon.hinge_fx", "hull.hinge_y_end", "waves.Hs"} <= names
+
+
+def test_fmpy_ssp_runner_matches_our_master_to_rounding(ssp, ours):
+    from fmpy.ssp.ssd import read_ssv
+    from fmpy.ssp.simulation import simulate_ssp
+    with tempfile.TemporaryDirectory() as tmp:
+        zipfile.ZipFile(ssp).extract("resources/tlp.ssv", tmp)
+        ps = read_ssv(str(Path(tmp) / "resources/tlp.ssv"))
+    r = simulate_ssp(str(ssp), stop_time=T, step_size=H, parameter_set=ps)
+    # fmpy records the outputs after the step that starts at each row's time
+    theirs = r["hull.hinge_y"]
+    n = min(theirs.size, ours.size)
+    assert n >= int(T / H) - 1
+    np.testing.assert_allclose(theirs[:n], ours[:n], rtol=0, atol=ROUNDING)
+    assert np.max(np.abs(ours)) > 1.0     # it moved: a 2 m free vibration, not a rest state
+
+
+def test_libcosim_matches_our_master_to_rounding(ssp, ours):
+    pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(H * 1e9)))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    idx = ex.slave_index_from_instance_name("hull")
+    vr = next(v.reference for v in ex.slave_variables(idx) if v.name.decode() == "hinge_y")
+    theirs = []
+    for _ in range(ours.size):
+        assert ex.step(1)
+        theirs.append(obs.last_real_values(idx, [vr])[0])
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)
+
+
+def test_explicit_exchange_is_within_its_known_error_of_the_default_scheme(fmu_dir, scenario, ours, tmp_path):
+    """The Jacobi exchange lags the hinge by one step: first order in H. At H = 0.005 s it is 0.43 %
+    (RMS, relative) from the default motion/force Newton on this case (docs/other-tools.md); 1 % holds
+    it with margin and fails if the exchange were wrong by a step or a sign."""
+    res = CoSimulation(scenario, fmu_paths(fmu_dir, "beam"), tmp_path / "d", progress=False).run()
+    assert res.status == "completed"
+    d = np.genfromtxt(tmp_path / "d" / "timeseries.csv", delimiter=",", names=True)["hull_surge_m"][1:]
+    n = min(d.size, ours.size)
+    err = np.sqrt(np.mean((ours[:n] - d[:n]) ** 2)) / np.sqrt(np.mean(d[:n] ** 2))
+    print(f"\nexplicit Jacobi vs default scheme, H = {H} s: {100 * err:.3f} %")
+    assert 1e-4 < err < 0.01
+
+
+def test_every_fmu_and_two_instances_of_one_in_a_single_process(fmu_dir):
+    """Module names are unique per FMU, so all load side by side; two hull instances with different
+    masses give different reactions, and the same mass the same."""
+    from orchestrator.slave import Slave
+    paths = {k: Path(fmu_dir) / f for k, f in (("waves", "TlpWaves.fmu"), ("hull", "TlpHull.fmu"),
+                                                 ("beam", "TlpTendonBeam.fmu"), ("spring", "TlpTendonSpring.fmu"))}
+    slaves = {k: Slave(p, k) for k, p in paths.items()}
+    h2 = Slave(paths["hull"], "hull2")
+    h3 = Slave(paths["hull"], "hull3")
+    try:
+        for k, s in slaves.items():
+            s.initialize(0.0, {"hinge_mode": "fixed"} if k == "hull" else {})
+        h2.initialize(0.0, {"hinge_mode": "fixed", "mass": 4.53e6, "inertia_cm": 1.71e6})
+        h3.initialize(0.0, {"hinge_mode": "fixed"})
+        for s in (*slaves.values(), h2, h3):
+            s.do_step(0.0, 0.05)
+        r1, r2, r3 = (s.get(["reaction_fx"])["reaction_fx"] for s in (slaves["hull"], h2, h3))
+        assert r1 == r3
+        # the heavy hull's weight less its buoyancy change: tens of MN less tension
+        assert r1 - r2 > 1e7
+    finally:
+        for s in (*slaves.values(), h2, h3):
+            s.close()
