@@ -8,9 +8,13 @@ the same sources (``build-info.json`` records their hash) it is the same code.
 from __future__ import annotations
 
 import hashlib
+import html
 import json
+import os
+import re
 import shutil
 import tempfile
+import zipfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable
@@ -64,10 +68,11 @@ def available_specs():
 
 
 def source_hash() -> str:
-    """SHA-256 over every source file of the ``fmus`` package (names and contents)."""
+    """SHA-256 over every source file of the ``fmus`` package and the FMUs' documentation intros."""
     h = hashlib.sha256()
-    for f in sorted(FMUS_DIR.rglob("*.py")):
-        h.update(str(f.relative_to(FMUS_DIR)).encode())
+    docs = FMUS_DIR.parent / "docs" / "fmus"
+    for f in sorted(FMUS_DIR.rglob("*.py")) + sorted(docs.rglob("*.html")):
+        h.update(str(f.relative_to(FMUS_DIR.parent)).encode())
         h.update(f.read_bytes())
     return h.hexdigest()
 
@@ -76,6 +81,60 @@ def _copy_package(dest: Path) -> Path:
     target = dest / "fmus"
     shutil.copytree(FMUS_DIR, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     return target
+
+
+_ORDER = {"parameter": 0, "calculatedParameter": 1, "input": 2, "output": 3, "local": 4}
+
+
+def documentation_html(md, intro: str) -> str:
+    """``documentation/index.html`` of an FMU: what it models (``intro``), what its importer needs, and
+    every variable with causality, type, unit, start value and description, from its model description."""
+    e = html.escape
+    rows = []
+    for v in sorted(md.modelVariables, key=lambda v: (_ORDER.get(v.causality, 9), v.valueReference)):
+        idx = re.search(r"\[(\d+)\]", v.name)
+        if idx and idx.group(1) != "1":
+            continue     # arrays: the first element stands for the rest
+        rows.append(f"<tr><td>{e(v.name)}</td><td>{v.causality}</td><td>{v.type}</td><td>{e(v.unit or '')}</td>"
+                    f"<td>{e(str(v.start) if v.start is not None else '')}</td><td>{e(v.description or '')}</td></tr>")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{e(md.modelName)}</title>
+<style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}td,th{{border:1px solid #bbb;padding:2px 5px}}
+table{{border-collapse:collapse;font-size:90%}}</style></head><body>
+<h1>{e(md.modelName)}</h1>
+<p><i>{e(md.description or '')}</i></p>
+<h2>What it models</h2>
+{intro}
+<h2>What the importer needs</h2>
+<p>FMI 2.0 co-simulation, made with pythonfmu {e(md.generationTool or '')}: the FMU's code runs in a Python
+interpreter, the importer's own when the importer is a Python process (fmpy, libcosimpy). numpy and scipy
+must be importable there; the model's own Python package is inside the FMU (resources/). A non-Python
+importer needs libpython preloaded. Binaries: linux64 and win64. Every FMU of this project has module names
+of its own, so several (and several instances of one) load in one process. SI units throughout.</p>
+<p>For importers that zero the inputs before the first step (fmpy's SSP runner), set
+<code>hold_inputs_until</code> to half a step: the first step then uses the values of the initialisation.</p>
+<h2>Variables</h2>
+<p>Arrays <code>name[i].field</code> are listed by their first element.</p>
+<table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>
+{chr(10).join(rows)}
+</table>
+<p>Source: the tlp-cosim repository (fmus/, docs/).</p>
+</body></html>
+"""
+
+
+def add_documentation(fmu: Path, intro: str):
+    """Write ``documentation/index.html`` into the FMU archive (replacing one already there)."""
+    from fmpy import read_model_description
+    md = read_model_description(str(fmu))
+    page = documentation_html(md, intro)
+    tmp = fmu.with_suffix(".tmp.zip")
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            if not item.filename.startswith("documentation/"):
+                zout.writestr(item, zin.read(item.filename))
+        zout.writestr("documentation/index.html", page)
+    os.replace(tmp, fmu)
 
 
 def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConfig(),
@@ -94,11 +153,11 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
         for spec in available_specs():
             if only and spec.name not in only:
                 continue
-            doc = doc_root / spec.name
             path = FmuBuilder.build_FMU(
                 FMUS_DIR / spec.script, dest=out / f"{spec.model_identifier}.fmu",
-                project_files=[pkg], documentation_folder=doc if doc.is_dir() else None,
-                newargs=spec.init_args(config), **_FMU_OPTIONS)
+                project_files=[pkg], newargs=spec.init_args(config), **_FMU_OPTIONS)
+            intro = doc_root / spec.name / "intro.html"
+            add_documentation(Path(path), intro.read_text() if intro.is_file() else "")
             built[spec.name] = Path(path)
             log(f"built {spec.name:8s} -> {path}")
     info = {"config": asdict(config), "source_sha256": source_hash(),
