@@ -73,18 +73,22 @@ def plot_overlay(title: str, runs: dict, psds: dict, path: Path, f_max: float = 
     return _save(fig, path)
 
 
-def plot_shapes(title: str, shapes: dict, path: Path) -> Path:
-    """The tendon's lateral displacement [m] against height [m], one line per instant [s]."""
-    fig, ax = plt.subplots(figsize=(5, 7))
-    for t, (height, lateral) in shapes.items():
-        ax.plot(lateral, height, marker=".", ms=3, lw=0.9, label=f"t = {t:g} s")
-    ax.set_xlabel("lateral displacement [m]")
+def _finish_height_plot(fig, ax, xlabel, title, path):
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("height above the sea floor [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def plot_shapes(title: str, shapes: dict, path: Path) -> Path:
+    """The tendon's lateral displacement [m] against height [m], one line per instant [s]."""
+    fig, ax = plt.subplots(figsize=(5, 7))
+    for t, (height, lateral) in shapes.items():
+        ax.plot(lateral, height, marker=".", ms=3, lw=0.9, label=f"t = {t:g} s")
+    return _finish_height_plot(fig, ax, "lateral displacement [m]", title, path)
 
 
 def plot_modes(title: str, analysis, path: Path, n: int = 4) -> Path:
@@ -94,10 +98,4 @@ def plot_modes(title: str, analysis, path: Path, n: int = 4) -> Path:
     for m in analysis.modes[:n]:
         ax.plot(np.concatenate([[0.0], m.shape]), np.concatenate([[0.0], h]), lw=1.0,
                 label=f"{m.frequency_hz:.4f} Hz ({m.label})")
-    ax.set_xlabel("lateral displacement [-] (largest = 1)")
-    ax.set_ylabel("height above the sea floor [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
+    return _finish_height_plot(fig, ax, "lateral displacement [-] (largest = 1)", title, path)

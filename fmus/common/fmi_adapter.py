@@ -173,6 +173,17 @@ class TlpSlave(Fmi2Slave):
                        "end of initialisation (for importers that zero the inputs before the first step)")
         self._input_snapshot = None
 
+    def enter_initialization_mode(self):
+        # outputs valid already in initialisation mode, for importers that exchange values then
+        # (libcosim does): an adapter with a _build() runs it here too; what is wrong (a parameter
+        # not yet set) is no error yet, exit_initialization_mode reports it
+        build = getattr(self, "_build", None)
+        if build is not None:
+            try:
+                build()
+            except Exception:  # noqa: BLE001
+                self.model = None
+
     def snapshot_inputs(self, **override):
         """Remember every input's value at the end of initialisation (``override``: attribute values to
         hold instead, where the model knows better than an importer's initialisation-mode exchange)."""

@@ -167,14 +167,6 @@ class TlpHull(TlpSlave):
             m.reaction = np.array([Q[0], Q[1]], dtype=float)
         self._publish()
 
-    def enter_initialization_mode(self):
-        # outputs valid already in initialisation mode, for importers that exchange values then
-        # (libcosim does); parameters not yet set are no error here, exit_initialization_mode reports
-        try:
-            self._build()
-        except Exception:  # noqa: BLE001
-            self.model = None
-
     def exit_initialization_mode(self):
         try:
             self._build()

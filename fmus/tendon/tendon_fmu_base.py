@@ -99,14 +99,6 @@ class TendonFmuBase(TlpSlave):
         self.model.check_tension(self.hinge_fx)
         self._publish()
 
-    def enter_initialization_mode(self):
-        # outputs valid already in initialisation mode, for importers that exchange values then
-        # (libcosim does); exit_initialization_mode reports what is wrong
-        try:
-            self._build()
-        except Exception:  # noqa: BLE001
-            self.model = None
-
     def exit_initialization_mode(self):
         try:
             self._build()
