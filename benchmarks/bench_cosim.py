@@ -6,7 +6,7 @@ Run:  python benchmarks/bench_cosim.py [--duration 3600] [--case case1]
 The co-simulation is the default ``tlp-cosim run`` (waves on hull and tendon, Hs 9 m, beam tendon of
 50 nodes, macro step 0.05 s, motion/force Newton coupling), streaming timeseries.csv to a temporary
 folder; the monolithic reference integrates the same physics at the same 0.05 s step, and again at the
-FMUs' internal substep (0.01 s), which is the like-for-like comparison of accuracy.
+hull's internal substep (0.01 s), the like-for-like comparison of accuracy (over --substep-duration).
 """
 import argparse
 import resource
@@ -24,6 +24,9 @@ def main():
     ap.add_argument("--duration", type=float, default=3600.0)
     ap.add_argument("--case", default="case1")
     ap.add_argument("--skip-monolithic", action="store_true")
+    ap.add_argument("--substep-duration", type=float, default=600.0,
+                    help="simulated seconds of the monolithic run at the FMUs' substep (its speed per simulated "
+                         "second is constant; default %(default)s s)")
     a = ap.parse_args()
     sc = load_scenario(a.case).with_overrides({"run": {"duration": a.duration}})
     with tempfile.TemporaryDirectory() as tmp:
@@ -49,13 +52,16 @@ def main():
             print(f"monolithic:    {mo.status}, wall {wall_mo:.1f} s, {mo.end_time / wall_mo:.1f} simulated s per wall s")
             print(f"co-simulation wall / monolithic wall = {wall_co / wall_mo:.2f}")
             # the FMUs integrate on substeps of max_substep: the monolithic at that step has the same accuracy
-            sub = min(sc["hull"].get("max_substep", 0.01), sc["tendon"].get("max_substep", 0.01))
+            sub = min(sc["hull"]["max_substep"], sc["tendon"]["max_substep"])
+            short = sc.with_overrides({"run": {"duration": min(a.substep_duration, a.duration)}})
             t0 = time.perf_counter()
-            ms = run_monolithic(sc, Path(tmp) / "mono_sub", progress=False, dt=sub)
+            ms = run_monolithic(short, Path(tmp) / "mono_sub", progress=False, dt=sub)
             wall_ms = time.perf_counter() - t0
-            print(f"monolithic at the FMUs' substep {sub:g} s: {ms.status}, wall {wall_ms:.1f} s, "
-                  f"{ms.end_time / wall_ms:.1f} simulated s per wall s")
-            print(f"co-simulation wall / monolithic wall at the same substep = {wall_co / wall_ms:.2f}")
+            rate_ms = ms.end_time / wall_ms
+            print(f"monolithic at the hull's substep {sub:g} s ({ms.end_time:g} s of sea): {ms.status}, "
+                  f"wall {wall_ms:.1f} s, {rate_ms:.1f} simulated s per wall s")
+            print(f"co-simulation / monolithic at the same step, per simulated second = "
+                  f"{(co.end_time / wall_co) ** -1 / rate_ms ** -1:.2f}")
 
 
 if __name__ == "__main__":

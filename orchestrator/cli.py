@@ -84,7 +84,6 @@ def _cmd_ensemble(args) -> int:
     from pathlib import Path
 
     from orchestrator.ensemble import expand, parse_list, run_ensemble
-    from orchestrator.runner import default_out_dir
     from orchestrator.scenario import load_scenario
 
     base = load_scenario(args.scenario).with_overrides({
@@ -99,7 +98,7 @@ def _cmd_ensemble(args) -> int:
     if not (0.0 <= args.transient < base["run"]["duration"]):
         raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
     reals = expand(base, seeds, hs, tp)
-    out = Path(args.out or str(default_out_dir(base, "cosim")).replace("results/", "results/ensemble_", 1))
+    out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
     info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=args.transient,
                         fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr))
     print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
@@ -212,7 +211,7 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
     e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
-    e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_...)")
+    e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_<tendon>_<forcing>)")
     e.set_defaults(func=_cmd_ensemble)
 
     x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
