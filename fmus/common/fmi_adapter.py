@@ -161,7 +161,6 @@ class TlpSlave(Fmi2Slave):
             else:
                 getattr(self, attr)[ix] = vals[pos]
 
-    # ------------------------------------------------------------- errors
     # ------------------------------------------------------------- input hold
     def declare_input_hold(self):
         """The ``hold_inputs_until`` parameter: steps that start before it use the inputs as they were
@@ -199,6 +198,7 @@ class TlpSlave(Fmi2Slave):
             for a, v in snap.items():
                 setattr(self, a, float(v) if v.ndim == 0 else v.copy())
 
+    # ------------------------------------------------------------- errors
     def discard(self, exc: BaseException, where: str) -> bool:
         """Report an error raised during a step and return False (fmi2Discard).
 
