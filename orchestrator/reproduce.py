@@ -237,7 +237,6 @@ def evaluate_claims(an: dict, modes: dict, eq: dict, settings: dict, st) -> list
     load_text = (f"The column (D = {base['hull']['outer_diameter']:g} m, from the surface to the hinge) takes "
                  f"{load_ratio:.0f} times the tendon's (D = {base['tendon']['outer_diameter']:g} m, below it) "
                  f"Morison inertia load at the PM peak ({fpk:.3f} Hz, deep-water decay)")
-    case1_ratio = math.nan
     for case, want in (("case1", "increase"), ("case2", "none")):
         for hs in (("9",) if case == "case1" else ("9", "4.5")):
             h, a = A(f"{case}-hull-hs{hs}"), A(f"{case}-all-hs{hs}")
@@ -245,7 +244,6 @@ def evaluate_claims(an: dict, modes: dict, eq: dict, settings: dict, st) -> list
                 continue
             r, t1 = std_ratio(a, h, "hull_surge_m", t0)
             if want == "increase":
-                case1_ratio = r
                 holds = bool(r > JUDGE["significant_ratio"])
                 text = "Case 1: wave forces on the tendon significantly increase the surge amplitude"
                 why = (f"{load_text}: in our model the hull's own wave loads set the light hull's surge, "
