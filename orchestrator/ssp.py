@@ -101,17 +101,17 @@ def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> El
 
 
 def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None,
-               strings_for_fmpy: bool = False) -> Path:
+               ssv_strings: bool = False) -> Path:
     """Write ``sc`` as an SSP file at ``out`` (FMUs from ``fmu_dir``), for a fixed step ``step`` [s].
-    ``tlp.ssv`` leaves out String variables unless ``strings_for_fmpy`` (fmpy 0.3.32 cannot set them;
-    they are checked to equal the FMUs' defaults, so nothing is lost)."""
+    ``tlp.ssv`` leaves out String variables unless ``ssv_strings`` (fmpy 0.3.32 cannot set them; without
+    them they are checked to equal the FMUs' defaults, so nothing is lost)."""
     out = Path(out)
     values, conns, info = parameter_values(sc, fmu_dir, step)
     tables, paths = info["variables"], info["paths"]
     for comp, vals in values.items():
         for var, val in vals.items():
             v = tables[comp][var]
-            if v.type == "String" and not strings_for_fmpy and str(val) != str(v.start):
+            if v.type == "String" and not ssv_strings and str(val) != str(v.start):
                 raise ValueError(f"{comp}.{var} = {val!r} differs from the FMU's default {v.start!r}, and "
                                  "fmpy's SSP runner cannot set String variables: change the FMU's default")
     root = Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": f"tlp_{sc.name}",
@@ -166,7 +166,7 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
     for comp in ("waves", "hull", "tendon"):
         for var, val in sorted(values[comp].items()):
             typ = tables[comp][var].type
-            if typ == "String" and not strings_for_fmpy:
+            if typ == "String" and not ssv_strings:
                 continue
             p = SubElement(params, _q("ssv", "Parameter"), {"name": f"{comp}.{var}"})
             _ssv_value(p, typ, val)
