@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ParameterError", "ModelAssumptionError", "check_range", "check_choice", "check_int"]
+__all__ = ["ParameterError", "ModelAssumptionError", "ConvergenceError", "check_range", "check_choice", "check_int"]
 
 
 class ParameterError(ValueError):
@@ -79,3 +79,16 @@ def check_choice(name: str, value: str, choices) -> str:
         raise ParameterError(name, value, "one of " + ", ".join(repr(c) for c in choices),
                              problem="is not a known choice")
     return value
+
+
+class ConvergenceError(RuntimeError):
+    """A solver inside a model (a Newton iteration) did not converge: not the model's range, the numerics'.
+
+    Carries the time, the place and the size of the last update, so that a master can retry
+    the step smaller or stop with a message that names the solver.
+    """
+
+    def __init__(self, message: str, time: float | None = None, where: str | None = None):
+        self.time, self.where = time, where
+        prefix = ", ".join(p for p in (f"t = {time:.6g} s" if time is not None else "", where or "") if p)
+        super().__init__((prefix + ": " if prefix else "") + message)

@@ -14,11 +14,12 @@ from __future__ import annotations
 import math
 import numpy as np
 
-from fmus.common.morison import morison_normal
+from fmus.common.jit import kernel
+from fmus.common.morison import morison_constants as _morison_constants, morison_point
 from fmus.hull.properties import HullProperties
 from fmus.tendon.interface import NodeKinematics
 
-__all__ = ["StripKinematics", "strip_stations", "column_loads"]
+__all__ = ["StripKinematics", "strip_stations", "column_loads", "column_loads_kernel", "morison_constants"]
 
 
 class StripKinematics(NodeKinematics):
@@ -39,6 +40,85 @@ def strip_positions(q, n: int, submerged_length: float):
     return X + zeta * math.cos(phi), Y + zeta * math.sin(phi)
 
 
+@kernel
+def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C, K):
+    """Morison strips of the column (``column_loads``), compiled, with the tangent.
+
+    ``kd`` = CD rho D / 2 [kg/m2], ``ki`` = CM_eff rho pi D^2 / 4 [kg/m]. Writes into ``Q`` (3) the
+    generalised forces, into ``C`` (3 x 3) their derivative in (X', Y', phi') and into ``K`` (3 x 3)
+    their derivative in (X, Y, phi) (through the pitch and the submerged length L(X, phi); the fluid
+    kinematics are given). The strip forces enter Q with the column's normal n_i = (-sin, cos, zeta_i).
+    """
+    n = u.size
+    s = math.sin(phi)
+    c = math.cos(phi)
+    Lp = L if L > 0.0 else 0.0
+    dz = Lp / n
+    on = 1.0 if L > 0.0 else 0.0
+    for i in range(3):
+        Q[i] = 0.0
+        for j in range(3):
+            C[i, j] = 0.0
+            K[i, j] = 0.0
+    S = 0.0
+    Z = 0.0
+    dS_dX = 0.0
+    dS_dphi = 0.0
+    dZ_dX = 0.0
+    dZ_dphi = 0.0
+    for i in range(n):
+        ci = (i + 0.5) / n
+        zeta = (i + 0.5) * dz
+        v_body = -s * qdot[0] + c * qdot[1] + zeta * qdot[2]
+        un = -s * w[i] + c * u[i]
+        an = -s * dw[i] + c * du[i]
+        f, dfdv, vr = morison_point(un, 0.0, an, 0.0, v_body, 0.0, kd, ki)
+        avr = abs(vr)
+        F = f * dz
+        S += F
+        Z += F * zeta
+        # C = sum n_i n_i^T dfdv dz
+        g = dfdv * dz
+        n0, n1, n2 = -s, c, zeta
+        C[0, 0] += n0 * n0 * g
+        C[0, 1] += n0 * n1 * g
+        C[0, 2] += n0 * n2 * g
+        C[1, 1] += n1 * n1 * g
+        C[1, 2] += n1 * n2 * g
+        C[2, 2] += n2 * n2 * g
+        # d F_i / d phi at fixed L, and d F_i / d L (zeta_i = ci L, dz = L / n)
+        dvr_dphi = (-c * w[i] - s * u[i]) - (-c * qdot[0] - s * qdot[1])
+        dvr_dL = -ci * qdot[2] * on
+        dF_dphi_L = (2.0 * kd * avr * dvr_dphi + ki * (-c * dw[i] - s * du[i])) * dz
+        dF_dL = 2.0 * kd * avr * dvr_dL * dz + f * on / n
+        dF_dX = dF_dL * dL_dX
+        dF_dphi = dF_dphi_L + dF_dL * dL_dphi
+        dS_dX += dF_dX
+        dS_dphi += dF_dphi
+        dZ_dX += dF_dX * zeta + F * ci * on * dL_dX
+        dZ_dphi += dF_dphi * zeta + F * ci * on * dL_dphi
+    C[1, 0] = C[0, 1]
+    C[2, 0] = C[0, 2]
+    C[2, 1] = C[1, 2]
+    Q[0] = -s * S
+    Q[1] = c * S
+    Q[2] = Z
+    # K = dQ/dq here (the caller negates); no dependence on Y
+    K[0, 0] = -s * dS_dX
+    K[0, 2] = -c * S - s * dS_dphi
+    K[1, 0] = c * dS_dX
+    K[1, 2] = -s * S + c * dS_dphi
+    K[2, 0] = dZ_dX
+    K[2, 2] = dZ_dphi
+
+
+def morison_constants(p: HullProperties):
+    """(kd, ki) of the column: CD rho D / 2 [kg/m2] and the inertia CM rho pi D^2 / 4 [kg/m], with the
+    volume factor on the inertia when ``inertia_volume_scaling``."""
+    cm = p.CM * (p.volume_factor if p.inertia_volume_scaling else 1.0)
+    return _morison_constants(p.outer_diameter, p.water_density, p.CD, cm)
+
+
 def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: StripKinematics):
     """Generalised Morison forces on (X, Y, phi) [N, N, N m] and their derivative in (X', Y', phi').
 
@@ -47,20 +127,9 @@ def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: Strip
     Q : array (3,): force along the vertical, the horizontal, and the moment about the hinge
     dQ_dqdot : array (3, 3): derivative of Q in the velocities (drag; negative semi-definite)
     """
-    X, Y, phi = q
-    n = kin.u.size
-    zeta, dz = strip_stations(n, submerged_length)
-    s, c = math.sin(phi), math.cos(phi)
-    # normal direction of the axis in (X, Y), and per strip the map from (X', Y', phi') to normal velocity
-    v_body = -s * qdot[0] + c * qdot[1] + zeta * qdot[2]
-    # the normal velocity of the fluid, written as a lateral velocity on a member of zero slope
-    un = -s * kin.w + c * kin.u
-    an = -s * kin.dw + c * kin.du
-    zero = np.zeros(n)
-    cm = p.CM * (p.volume_factor if p.inertia_volume_scaling else 1.0)
-    f, dfdv = morison_normal(un, zero, an, zero, v_body, 0.0, p.outer_diameter, p.water_density, p.CD, cm)
-    F = f * dz
-    Q = np.array([-s * F.sum(), c * F.sum(), float(F @ zeta)])
-    nvec = np.stack([np.full(n, -s), np.full(n, c), zeta])       # (3, n)
-    dQ = (nvec * (dfdv * dz)) @ nvec.T
-    return Q, dQ
+    kd, ki = morison_constants(p)
+    Q, C, K = np.empty(3), np.empty((3, 3)), np.empty((3, 3))
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    column_loads_kernel(kd, ki, float(q[2]), f(qdot), float(submerged_length), 0.0, 0.0,
+                        f(kin.u), f(kin.w), f(kin.du), f(kin.dw), Q, C, K)
+    return Q, C

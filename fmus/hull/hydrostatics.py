@@ -23,9 +23,10 @@ import math
 from dataclasses import dataclass
 
 from fmus.common.checks import ModelAssumptionError
+from fmus.common.jit import kernel
 from fmus.hull.properties import HullProperties
 
-__all__ = ["Hydrostatics", "hydrostatics", "check_submergence"]
+__all__ = ["Hydrostatics", "hydrostatics", "buoyancy", "check_submergence", "check_submergence_length"]
 
 
 @dataclass(frozen=True)
@@ -43,34 +44,64 @@ class Hydrostatics:
         return -self.buoyancy * self.arm
 
 
-def hydrostatics(p: HullProperties, hinge_height: float, phi: float, eta: float = 0.0) -> Hydrostatics:
-    """Buoyancy of the hull with its hinge at ``hinge_height`` [m], pitch ``phi`` [rad], surface ``eta`` [m]."""
+@kernel
+def buoyancy(depth, eta, rho_g_fv_area, radius, diameter, hinge_height, phi):
+    """Submerged length L_HS [m], volume-scaled buoyancy [N], moment arm l_b [m] and the centre of
+    buoyancy (zeta_b, xi_b) [m], with the derivatives of (L_HS, buoyancy, buoyancy moment) in the
+    hinge height X and the pitch phi: the formulas of the module docstring, and their tangent.
+
+    Returns (L, Fb, arm, zeta_b, xi_b, dL_dX, dL_dphi, dFb_dX, dFb_dphi, dMom_dX, dMom_dphi),
+    the moment being -Fb l_b [N m] (positive in +phi).
+    """
     c = math.cos(phi)
+    s = math.sin(phi)
     t = math.tan(phi)
-    L = (p.water_depth + eta - hinge_height) / c
-    R2 = p.radius**2
-    V = p.volume_factor * p.section_area * L
-    Fb = p.water_density * p.g * V
+    L = (depth + eta - hinge_height) / c
+    Fb = rho_g_fv_area * L
+    dL_dX = -1.0 / c
+    dL_dphi = L * t
     if L > 0:
+        R2 = radius * radius
+        B = diameter * diameter / 32.0
         zeta = 0.5 * L + R2 * t * t / (8.0 * L)
         xi = R2 * t / (4.0 * L)
-        arm = (p.outer_diameter**2 / (32.0 * L) * (2.0 + t * t) + 0.5 * L) * math.sin(phi)
+        arm = (B / L * (2.0 + t * t) + 0.5 * L) * s
+        darm_dL = (-B * (2.0 + t * t) / (L * L) + 0.5) * s
+        darm_dphi_L = B / L * 2.0 * t * (1.0 + t * t) * s + (B / L * (2.0 + t * t) + 0.5 * L) * c
     else:
-        zeta = xi = arm = 0.0
-    return Hydrostatics(L, V, Fb, arm, zeta, xi)
+        zeta = xi = arm = darm_dL = darm_dphi_L = 0.0
+    dFb_dX = rho_g_fv_area * dL_dX
+    dFb_dphi = rho_g_fv_area * dL_dphi
+    dM_dX = -(dFb_dX * arm + Fb * darm_dL * dL_dX)
+    dM_dphi = -(dFb_dphi * arm + Fb * (darm_dL * dL_dphi + darm_dphi_L))
+    return L, Fb, arm, zeta, xi, dL_dX, dL_dphi, dFb_dX, dFb_dphi, dM_dX, dM_dphi
+
+
+def hydrostatics(p: HullProperties, hinge_height: float, phi: float, eta: float = 0.0) -> Hydrostatics:
+    """Buoyancy of the hull with its hinge at ``hinge_height`` [m], pitch ``phi`` [rad], surface ``eta`` [m]."""
+    L, Fb, arm, zeta, xi = buoyancy(p.water_depth, float(eta), p.water_density * p.g * p.volume_factor
+                                    * p.section_area, p.radius, p.outer_diameter, float(hinge_height),
+                                    float(phi))[:5]
+    return Hydrostatics(L, p.volume_factor * p.section_area * L, Fb, arm, zeta, xi)
 
 
 def check_submergence(p: HullProperties, hs: Hydrostatics, phi: float, time: float | None = None):
     """Stop when the hull leaves the model's range: top wet, bottom dry, or pitch beyond ``max_pitch``."""
+    check_submergence_length(p, hs.submerged_length, phi, time)
+
+
+def check_submergence_length(p: HullProperties, submerged_length: float, phi: float, time: float | None = None):
+    """``check_submergence`` for a submerged length L_HS [m] along the axis."""
     reach = p.radius * abs(math.tan(phi))
+    L = submerged_length
     if abs(phi) > p.max_pitch:
         raise ModelAssumptionError(f"hull pitch {phi:.4g} rad exceeds max_pitch = {p.max_pitch:.4g} rad",
                                    time=time, where="hull")
-    if hs.submerged_length - reach <= 0.0:
+    if L - reach <= 0.0:
         raise ModelAssumptionError(
-            f"hull bottom out of the water: waterline at {hs.submerged_length - reach:.4g} m along the axis "
-            f"(submerged length {hs.submerged_length:.4g} m, pitch {phi:.4g} rad)", time=time, where="hull bottom")
-    if hs.submerged_length + reach >= p.length:
+            f"hull bottom out of the water: waterline at {L - reach:.4g} m along the axis "
+            f"(submerged length {L:.4g} m, pitch {phi:.4g} rad)", time=time, where="hull bottom")
+    if L + reach >= p.length:
         raise ModelAssumptionError(
-            f"hull top under water: waterline reaches {hs.submerged_length + reach:.4g} m along the axis, "
+            f"hull top under water: waterline reaches {L + reach:.4g} m along the axis, "
             f"hull length {p.length:.4g} m (pitch {phi:.4g} rad)", time=time, where="hull top")

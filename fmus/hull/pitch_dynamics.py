@@ -34,7 +34,14 @@ Two ways to run it:
   body, whose pitch about its centre of mass no step resolves.
 
 Integrator: HHT-alpha (Hilber-Hughes-Taylor) on substeps of at most
-``max_substep``, Newton on the nonlinear residual. It is implicit and
+``max_substep``, Newton on the nonlinear residual with the analytic tangent
+of the forces (hydrostatics, gravity, centripetal and Morison terms, in
+``hull_forces``): quadratic convergence, and the step compliance and
+impedance come from the same consistent tangent. A substep whose Newton
+iteration ends above ``newton_tol`` after ``max_newton`` passes is counted
+(``newton_unconverged``), and when its last update is above
+``newton_fail_tol`` the step raises ``ConvergenceError`` instead of going on.
+The step runs as one compiled kernel (``hull_step``, numba). It is implicit and
 unconditionally stable, second order, and damps the components far above
 the step's resolution (spectral radius (1 + alpha)/(1 - alpha) at infinite
 frequency, 0.905 for the default alpha = -0.05): the free hull of Case 1
@@ -47,13 +54,29 @@ import math
 
 import numpy as np
 
-from fmus.common.checks import ModelAssumptionError, check_choice
-from fmus.hull.column_loads import StripKinematics, column_loads, strip_positions
-from fmus.hull.hydrostatics import check_submergence, hydrostatics
+from fmus.common.checks import ConvergenceError, ModelAssumptionError, check_choice
+from fmus.common.jit import kernel
+from fmus.hull.column_loads import StripKinematics, column_loads_kernel, morison_constants, strip_positions
+from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics
 from fmus.hull.properties import HullProperties
 from fmus.tendon.interface import StepCompliance
 
-__all__ = ["RigidHull", "SeaAtHull"]
+__all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "kernel_parameters",
+           "HINGE_MODES"]
+
+HINGE_MODES = ("free", "fixed", "prescribed")
+_FREE, _FIXED, _PRESCRIBED = 0, 1, 2
+
+# layout of the parameter vector the kernels take (kernel_parameters)
+_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA = range(12)
+
+
+def kernel_parameters(p: HullProperties) -> np.ndarray:
+    """The hull's properties as the float vector the compiled kernels take."""
+    kd, ki = morison_constants(p)
+    return np.array([p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
+                     p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
+                     kd, ki, p.CA_body * p.water_density * p.section_area, p.hht_alpha])
 
 
 class SeaAtHull:
@@ -68,23 +91,371 @@ class SeaAtHull:
         """Elevation and strip kinematics tau [s] after the step's start (velocities extrapolated)."""
         return self.eta + self.eta_rate * tau, StripKinematics(*self.strips.at(tau))
 
+    def arrays(self):
+        """(u, w, du, dw, ddu, ddw) as contiguous float arrays, the rates zero where not given."""
+        k = self.strips
+        f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        z = np.zeros(np.size(k.u))
+        return (f(k.u), f(k.w), f(k.du), f(k.dw), z if k.ddu is None else f(k.ddu),
+                z if k.ddw is None else f(k.ddw))
 
-def _hermite(s: float, H: float):
-    """Cubic Hermite basis on [0, 1] and its first two derivatives in time (step H): rows value, rate, accel;
-    columns the weights of (x0, v0, x1, v1)."""
-    h = np.array([[2 * s**3 - 3 * s**2 + 1, (s**3 - 2 * s**2 + s) * H, -2 * s**3 + 3 * s**2, (s**3 - s**2) * H],
-                  [(6 * s**2 - 6 * s) / H, 3 * s**2 - 4 * s + 1, (-6 * s**2 + 6 * s) / H, 3 * s**2 - 2 * s],
-                  [(12 * s - 6) / H**2, (6 * s - 4) / H, (-12 * s + 6) / H**2, (6 * s - 2) / H]])
-    return h
+
+# ---------------------------------------------------------------------- kernels
+@kernel
+def hull_forces(hp, q, qd, eta, u, w, du, dw, Q, Qf, C, K, Kf):
+    """Generalised forces on (X, Y, phi) except the hinge force, and their tangents.
+
+    Writes Q (3) [N, N, N m], its fluid part Qf (3), C = dQ/dq' (3 x 3) and K = -dQ/dq (3 x 3);
+    ``Kf`` is work space. Returns (L_HS, buoyancy, arm).
+    """
+    L, Fb, arm, _, _, dL_dX, dL_dphi, dFb_dX, dFb_dphi, dM_dX, dM_dphi = buoyancy(
+        hp[_DEPTH], eta, hp[_RGFA], hp[_RAD], hp[_DIAM], q[0], q[2])
+    column_loads_kernel(hp[_KD], hp[_KI], q[2], qd, L, dL_dX, dL_dphi, u, w, du, dw, Qf, C, Kf)
+    M, a, g = hp[_M], hp[_A], hp[_G]
+    s, c = math.sin(q[2]), math.cos(q[2])
+    p2 = qd[2] ** 2
+    Q[0] = (Fb - M * g + M * a * c * p2) + Qf[0]
+    Q[1] = M * a * s * p2 + Qf[1]
+    Q[2] = (M * g * a * s + -Fb * arm) + Qf[2]
+    # centripetal terms' velocity derivative
+    C[0, 2] += 2 * M * a * c * qd[2]
+    C[1, 2] += 2 * M * a * s * qd[2]
+    for i in range(3):
+        for j in range(3):
+            K[i, j] = -Kf[i, j]
+    K[0, 0] -= dFb_dX
+    K[0, 2] -= dFb_dphi - M * a * s * p2
+    K[1, 2] -= M * a * c * p2
+    K[2, 0] -= dM_dX
+    K[2, 2] -= M * g * a * c + dM_dphi
+    return L, Fb, arm
 
 
+@kernel
+def hull_mass(hp, q, L, Mm):
+    """Mass matrix of (X, Y, phi) [kg, kg m, kg m2] into Mm, with the column's lateral added mass."""
+    M, a = hp[_M], hp[_A]
+    s, c = math.sin(q[2]), math.cos(q[2])
+    Mm[0, 0] = M
+    Mm[0, 1] = 0.0
+    Mm[0, 2] = -M * a * s
+    Mm[1, 0] = 0.0
+    Mm[1, 1] = M
+    Mm[1, 2] = M * a * c
+    Mm[2, 0] = -M * a * s
+    Mm[2, 1] = M * a * c
+    Mm[2, 2] = hp[_JH]
+    ma = hp[_MA]
+    if ma > 0.0 and L > 0.0:
+        # lateral added mass on the submerged column: m_a int n n^T dzeta, n = (-s, c, zeta)
+        n0 = (-s, c, 0.0)
+        for i in range(3):
+            for j in range(3):
+                e_i = 1.0 if i == 2 else 0.0
+                e_j = 1.0 if j == 2 else 0.0
+                Mm[i, j] += ma * (L * n0[i] * n0[j] + L * L / 2 * (n0[i] * e_j + e_i * n0[j])
+                                  + L ** 3 / 3 * e_i * e_j)
+
+
+@kernel
+def _hermite(s, H, h):
+    """Cubic Hermite basis on [0, 1] and its first two time derivatives (step H) into h (3 x 4):
+    rows value, rate, accel; columns the weights of (x0, v0, x1, v1)."""
+    h[0, 0] = 2 * s**3 - 3 * s**2 + 1
+    h[0, 1] = (s**3 - 2 * s**2 + s) * H
+    h[0, 2] = -2 * s**3 + 3 * s**2
+    h[0, 3] = (s**3 - s**2) * H
+    h[1, 0] = (6 * s**2 - 6 * s) / H
+    h[1, 1] = 3 * s**2 - 4 * s + 1
+    h[1, 2] = (-6 * s**2 + 6 * s) / H
+    h[1, 3] = 3 * s**2 - 2 * s
+    h[2, 0] = (12 * s - 6) / H**2
+    h[2, 1] = (6 * s - 4) / H
+    h[2, 2] = (-12 * s + 6) / H**2
+    h[2, 3] = (6 * s - 2) / H
+
+
+@kernel
+def _lu3(A):
+    """LU factors of a 3 x 3 matrix with partial pivoting: (LU in one array, row permutation)."""
+    M = A.copy()
+    perm = np.arange(3)
+    for col in range(3):
+        piv = col
+        for i in range(col + 1, 3):
+            if abs(M[i, col]) > abs(M[piv, col]):
+                piv = i
+        if piv != col:
+            for j in range(3):
+                M[col, j], M[piv, j] = M[piv, j], M[col, j]
+            perm[col], perm[piv] = perm[piv], perm[col]
+        for i in range(col + 1, 3):
+            M[i, col] /= M[col, col]
+            for j in range(col + 1, 3):
+                M[i, j] -= M[i, col] * M[col, j]
+    return M, perm
+
+
+@kernel
+def _lu3_solve(M, perm, b, x):
+    """x = A^-1 b from the factors of ``_lu3``; b and x of shape (3, k)."""
+    for c in range(b.shape[1]):
+        y0 = b[perm[0], c]
+        y1 = b[perm[1], c] - M[1, 0] * y0
+        y2 = b[perm[2], c] - M[2, 0] * y0 - M[2, 1] * y1
+        x2 = y2 / M[2, 2]
+        x1 = (y1 - M[1, 2] * x2) / M[1, 1]
+        x[0, c] = (y0 - M[0, 1] * x1 - M[0, 2] * x2) / M[0, 0]
+        x[1, c] = x1
+        x[2, c] = x2
+
+
+@kernel
+def _solve3v(A, b, x):
+    """x = A^-1 b, A 3 x 3, b and x of shape (3,)."""
+    M, perm = _lu3(A)
+    out = np.empty((3, 1))
+    _lu3_solve(M, perm, b.reshape(3, 1), out)
+    x[0], x[1], x[2] = out[0, 0], out[1, 0], out[2, 0]
+
+
+@kernel
+def _solve3m(A, b, x):
+    """x = A^-1 b, A 3 x 3, b and x of shape (3, k)."""
+    M, perm = _lu3(A)
+    _lu3_solve(M, perm, b, x)
+
+
+@kernel
+def _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt):
+    h = 0.5 * tau * tau
+    for i in range(u.size):
+        ut[i] = u[i] + du[i] * tau + ddu[i] * h
+        wt[i] = w[i] + dw[i] * tau + ddw[i] * h
+        dut[i] = du[i] + ddu[i] * tau
+        dwt[i] = dw[i] + ddw[i] * tau
+
+
+@kernel
+def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, dw, ddu, ddw, ends,
+              max_newton, newton_tol, q_out, qd_out, a_out, reaction, impedance, sq_out, sp_out, end_eval, M_end):
+    """One macro step of ``RigidHull.advance`` (see there), compiled.
+
+    Writes the end state (q_out, qd_out, a_out), the hinge reaction and impedance, the step
+    compliance (sq_out, sp_out: 2 x 2) and the end-of-step evaluation end_eval = (L_HS, buoyancy, arm,
+    Q (3), Q_fluid (3)) with its mass matrix M_end. Returns (substeps whose Newton did not reach
+    newton_tol, the largest last relative update among them, L_HS at the start).
+    """
+    alpha = hp[_ALPHA]
+    beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+    dt = dt_macro / n_sub
+    n = u.size
+    ut, wt, dut, dwt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    Q0, Qf, C, K, Kf = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+    Mm = np.empty((3, 3))
+    q, qd = q0.copy(), qd0.copy()
+    Qh = np.zeros(3)
+    if mode == _FREE:
+        Qh[0] = -f[0]
+        Qh[1] = -f[1]
+    B = np.zeros((3, 2))
+    B[0, 0] = -1.0
+    B[1, 1] = -1.0
+    path = np.empty((2, 4))
+    path[0, 0], path[0, 1], path[0, 2], path[0, 3] = q[0], qd[0], ends[0], ends[2]
+    path[1, 0], path[1, 1], path[1, 2], path[1, 3] = q[1], qd[1], ends[1], ends[3]
+    hb = np.empty((3, 4))
+    _kin_at(0.0, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt)
+    L0 = hull_forces(hp, q, qd, eta0, ut, wt, dut, dwt, Q0, Qf, C, K, Kf)[0]
+    hull_mass(hp, q, L0, Mm)
+    # consistent start acceleration for this step's force (or hinge path)
+    a = np.zeros(3)
+    if mode == _PRESCRIBED:
+        _hermite(0.0, dt_macro, hb)
+        a[0] = path[0] @ hb[2]
+        a[1] = path[1] @ hb[2]
+        a[2] = (Q0[2] - (Mm[2, 0] * a[0] + Mm[2, 1] * a[1])) / Mm[2, 2]
+    elif mode == _FREE:
+        _solve3v(Mm, Q0 + Qh, a)
+    else:
+        a[2] = (Q0[2] + Qh[2]) / Mm[2, 2]
+    sq, sp, sa = np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((3, 2))
+    if mode == _FREE:
+        _solve3m(Mm, B, sa)
+    # prescribed: sensitivities of the pitch to the end state (4 columns), and of the mean reaction
+    sphi, sphid, sphia = np.zeros(4), np.zeros(4), np.zeros(4)
+    impulse = np.zeros(2)
+    dimpulse = np.zeros((2, 4))
+    dq, dqd, dqa = np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((3, 4))
+    if mode == _PRESCRIBED:
+        react0 = Mm @ a - Q0
+        impulse[0] = 0.5 * dt * react0[0]
+        impulse[1] = 0.5 * dt * react0[1]
+        # at the start the hinge position and velocity are given, but its acceleration on the cubic
+        # (and so the consistent pitch acceleration) depends on the end state
+        dqa[0, 0], dqa[0, 2] = hb[2, 2], hb[2, 3]
+        dqa[1, 1], dqa[1, 3] = hb[2, 2], hb[2, 3]
+        for j in range(4):
+            sphia[j] = -(Mm[2, 0] * dqa[0, j] + Mm[2, 1] * dqa[1, j]) / Mm[2, 2]
+            dqa[2, j] = sphia[j]
+        mq = Mm @ dqa
+        for j in range(4):
+            dimpulse[0, j] = 0.5 * dt * mq[0, j]
+            dimpulse[1, j] = 0.5 * dt * mq[1, j]
+    Qn = Q0 + Qh
+    Q1, M1, J, R, da = np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.zeros(3)
+    q1, qd1 = np.empty(3), np.empty(3)
+    xh, vh, ah = np.zeros(2), np.zeros(2), np.zeros(2)
+    unconverged = 0
+    worst = 0.0
+    for k in range(n_sub):
+        tau = (k + 1) * dt
+        eta1 = eta0 + eta_rate * tau
+        _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt)
+        qh = q + dt * qd + dt * dt * (0.5 - beta) * a
+        qdh = qd + dt * (1 - gamma) * a
+        a1 = a.copy()
+        if mode == _PRESCRIBED:
+            _hermite(tau / dt_macro, dt_macro, hb)
+            for i in range(2):
+                xh[i] = path[i] @ hb[0]
+                vh[i] = path[i] @ hb[1]
+                ah[i] = path[i] @ hb[2]
+        converged = False
+        rel = 0.0
+        for _ in range(max_newton):
+            for i in range(3):
+                q1[i] = qh[i] + beta * dt * dt * a1[i]
+                qd1[i] = qdh[i] + gamma * dt * a1[i]
+            if mode == _PRESCRIBED:
+                for i in range(2):
+                    q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+            L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
+            hull_mass(hp, q1, L1, M1)
+            ma1 = M1 @ a1
+            for i in range(3):
+                R[i] = ma1[i] - (1 + alpha) * (Q1[i] + Qh[i]) + alpha * Qn[i]
+                for j in range(3):
+                    J[i, j] = M1[i, j] + (1 + alpha) * (beta * dt * dt * K[i, j] - gamma * dt * C[i, j])
+            if mode == _FREE:
+                _solve3v(J, -R, da)
+            else:
+                da[0] = 0.0
+                da[1] = 0.0
+                da[2] = -R[2] / J[2, 2]
+            for i in range(3):
+                a1[i] += da[i]
+            dmax = max(abs(da[0]), abs(da[1]), abs(da[2]))
+            amax = max(abs(a1[0]), abs(a1[1]), abs(a1[2]))
+            # relative to the larger of the accelerations and g: near a static state they vanish
+            rel = dmax / (amax + hp[_G])
+            if dmax <= newton_tol * (amax + hp[_G]):
+                converged = True
+                break
+        if not converged:
+            unconverged += 1
+            worst = max(worst, rel)
+        for i in range(3):
+            q1[i] = qh[i] + beta * dt * dt * a1[i]
+            qd1[i] = qdh[i] + gamma * dt * a1[i]
+        if mode == _PRESCRIBED:
+            for i in range(2):
+                q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+        # forces and the consistent tangent at the converged state
+        L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
+        hull_mass(hp, q1, L1, M1)
+        Cn = -C
+        for i in range(3):
+            for j in range(3):
+                J[i, j] = M1[i, j] + (1 + alpha) * (beta * dt * dt * K[i, j] - gamma * dt * C[i, j])
+        if mode == _FREE:
+            sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
+            sph = sp + dt * (1 - gamma) * sa
+            rhs = B - (1 + alpha) * (K @ sqh + Cn @ sph) + alpha * (K @ sq + Cn @ sp)
+            _solve3m(J, rhs, sa)
+            sq = sqh + beta * dt * dt * sa
+            sp = sph + gamma * dt * sa
+        elif mode == _PRESCRIBED:
+            # d(hinge path)/d(end state) at tau: X depends on (x1, v1) of X, Y on those of Y
+            for i in range(2):
+                dq[i, :] = 0.0
+                dqd[i, :] = 0.0
+                dqa[i, :] = 0.0
+            for i in range(2):
+                dq[i, i], dq[i, i + 2] = hb[0, 2], hb[0, 3]
+                dqd[i, i], dqd[i, i + 2] = hb[1, 2], hb[1, 3]
+                dqa[i, i], dqa[i, i + 2] = hb[2, 2], hb[2, 3]
+            sphh = sphi + dt * sphid + dt * dt * (0.5 - beta) * sphia
+            sphdh = sphid + dt * (1 - gamma) * sphia
+            # pitch row of the linearised residual, with the hinge terms moved to the right
+            for j in range(4):
+                dq[2, j], dqd[2, j] = sphh[j], sphdh[j]
+            for j in range(4):
+                rj = -(M1[2, 0] * dqa[0, j] + M1[2, 1] * dqa[1, j])
+                kq = 0.0
+                for i in range(3):
+                    kq += K[2, i] * dq[i, j] + Cn[2, i] * dqd[i, j]
+                sphia[j] = (rj - (1 + alpha) * kq) / J[2, 2]
+            sphi = sphh + beta * dt * dt * sphia
+            sphid = sphdh + gamma * dt * sphia
+            for j in range(4):
+                dq[2, j], dqd[2, j], dqa[2, j] = sphi[j], sphid[j], sphia[j]
+            react = M1 @ a1 - Q1
+            wgt = 0.5 * dt if k == n_sub - 1 else dt
+            impulse[0] += wgt * react[0]
+            impulse[1] += wgt * react[1]
+            dreact = M1 @ dqa + K @ dq + Cn @ dqd
+            for j in range(4):
+                dimpulse[0, j] += wgt * dreact[0, j]
+                dimpulse[1, j] += wgt * dreact[1, j]
+        for i in range(3):
+            Qn[i] = Q1[i] + Qh[i]
+        q, qd, a = q1.copy(), qd1.copy(), a1.copy()
+    q_out[:] = q
+    qd_out[:] = qd
+    a_out[:] = a
+    # the end-of-step evaluation the outputs need (the last substep's is at the same state and sea)
+    L_end, Fb_end, arm_end = hull_forces(hp, q, qd, eta0 + eta_rate * dt_macro, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)
+    hull_mass(hp, q, L_end, M_end)
+    end_eval[0], end_eval[1], end_eval[2] = L_end, Fb_end, arm_end
+    for i in range(3):
+        end_eval[3 + i] = Q1[i]
+        end_eval[6 + i] = Qf[i]
+    if mode == _FIXED:
+        # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
+        Rh = M_end @ a - Q1
+        reaction[0], reaction[1] = -Rh[0], -Rh[1]
+    elif mode == _PRESCRIBED:
+        # reaction on the hull R = M a - Q; the force on the tendon is -R, averaged over the step
+        reaction[0], reaction[1] = -impulse[0] / dt_macro, -impulse[1] / dt_macro
+        for i in range(2):
+            for j in range(4):
+                impedance[i, j] = -dimpulse[i, j] / dt_macro
+    else:
+        reaction[0], reaction[1] = f[0], f[1]
+    for i in range(2):
+        for j in range(2):
+            sq_out[i, j] = sq[i, j]
+            sp_out[i, j] = sp[i, j]
+    return unconverged, worst, L0
+
+
+# ---------------------------------------------------------------------- the hull
 class RigidHull:
-    """The rigid hull pinned at its bottom end. State q = (X, Y, phi) [m, m, rad], its rates and accelerations."""
+    """The rigid hull pinned at its bottom end. State q = (X, Y, phi) [m, m, rad], its rates and accelerations.
+
+    ``max_newton`` (20), ``newton_tol`` (1e-10, on the update of the accelerations relative to the
+    larger of their magnitude and g [m/s2, rad/s2]) and
+    ``newton_fail_tol`` (1e-6: a substep whose last update is still above it fails the step with
+    ``ConvergenceError``) set the Newton iteration of each substep.
+    """
 
     def __init__(self, props: HullProperties = HullProperties(), hinge_height: float = 470.0,
                  hinge_surge: float = 0.0, pitch: float = 0.0, hinge: str = "free"):
         self.props = props
-        self.hinge = check_choice("hinge", hinge, ("free", "fixed", "prescribed"))
+        self.hinge = check_choice("hinge", hinge, HINGE_MODES)
+        self._mode = HINGE_MODES.index(hinge)
+        self._hp = kernel_parameters(props)
         self.impedance = np.zeros((2, 4))   # with a prescribed hinge: d(mean force on tendon)/d(end state)
         self.q = np.array([hinge_height, hinge_surge, pitch], dtype=float)
         self.qd = np.zeros(3)
@@ -92,43 +463,38 @@ class RigidHull:
         self.t = 0.0
         self.top_force = np.zeros(2)        # force of the hull on the tendon top, last step
         self.reaction = np.zeros(2)         # with a fixed hinge: force the hinge takes (on the tendon)
-        self.max_newton = 10
+        self.compliance = StepCompliance(np.zeros((2, 2)), np.zeros((2, 2)))
+        self.max_newton = 20
         self.newton_tol = 1e-10
-        self.last = None   # end-of-step evaluation (hydrostatics, forces, fluid part, mass matrix)
+        self.newton_fail_tol = 1e-6
+        self.newton_unconverged = 0         # substeps that ended above newton_tol, since the start
+        self.newton_worst = 0.0             # the largest last relative update among them
+        # end-of-step evaluation: (L_HS, buoyancy, arm, Q (3), Q_fluid (3)) and its mass matrix
+        self.end_eval = None
+        self.end_mass = None
 
     # ------------------------------------------------------------------ model
     def mass_matrix(self, q, submerged_length: float) -> np.ndarray:
-        p = self.props
-        M, a = p.mass, p.cm_height
-        s, c = math.sin(q[2]), math.cos(q[2])
-        mm = np.array([[M, 0.0, -M * a * s],
-                       [0.0, M, M * a * c],
-                       [-M * a * s, M * a * c, p.inertia_hinge]])
-        if p.CA_body > 0.0 and submerged_length > 0.0:
-            # lateral added mass on the submerged column: m_a int n n^T dzeta, n = (-s, c, zeta)
-            ma = p.CA_body * p.water_density * p.section_area
-            L = submerged_length
-            n0 = np.array([-s, c, 0.0])
-            e = np.array([0.0, 0.0, 1.0])
-            mm = mm + ma * (L * np.outer(n0, n0) + L**2 / 2 * (np.outer(n0, e) + np.outer(e, n0))
-                            + L**3 / 3 * np.outer(e, e))
-        return mm
+        """Mass matrix of (X, Y, phi), with the lateral added mass of the submerged column."""
+        Mm = np.empty((3, 3))
+        hull_mass(self._hp, np.asarray(q, dtype=float), float(submerged_length), Mm)
+        return Mm
+
+    def _evaluate(self, q, qd, eta: float, kin: StripKinematics):
+        Q, Qf, C, K, Kf = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+        f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        hull_forces(self._hp, f(q), f(qd), float(eta), f(kin.u), f(kin.w), f(kin.du), f(kin.dw), Q, Qf, C, K, Kf)
+        return Q, Qf, C, K
 
     def forces(self, q, qd, eta: float, kin: StripKinematics):
-        """Generalised forces on (X, Y, phi) except the hinge force, and their velocity derivative."""
-        p = self.props
-        hs = hydrostatics(p, q[0], q[2], eta)
-        M, a, g = p.mass, p.cm_height, p.g
-        s, c = math.sin(q[2]), math.cos(q[2])
-        Q = np.array([hs.buoyancy - M * g + M * a * c * qd[2] ** 2,
-                      M * a * s * qd[2] ** 2,
-                      M * g * a * s + hs.moment])
-        Qf, dQ = column_loads(p, q, qd, hs.submerged_length, kin)
-        # centripetal terms' velocity derivative
-        dQ = dQ.copy()
-        dQ[0, 2] += 2 * M * a * c * qd[2]
-        dQ[1, 2] += 2 * M * a * s * qd[2]
-        return Q + Qf, dQ, hs, Qf
+        """Generalised forces on (X, Y, phi) except the hinge force, their velocity derivative, the
+        hydrostatics and the fluid part: (Q, dQ/dq', Hydrostatics, Q_fluid)."""
+        Q, Qf, C, _ = self._evaluate(q, qd, eta, kin)
+        return Q, C, hydrostatics(self.props, q[0], q[2], eta), Qf
+
+    def stiffness(self, q, qd, eta: float, kin: StripKinematics) -> np.ndarray:
+        """K = -dQ/dq [N/m, N, N m/rad ...] (3 x 3), analytic (the strip kinematics held)."""
+        return self._evaluate(q, qd, eta, kin)[3]
 
     # ------------------------------------------------------------------ outputs
     def hydrostatics(self, eta: float = 0.0):
@@ -143,33 +509,27 @@ class RigidHull:
 
     def kinetic_energy(self) -> float:
         """Kinetic energy [J] of the hull (with its added mass, if any)."""
-        return float(0.5 * self.qd @ self.mass_matrix(self.q, self.hydrostatics().submerged_length) @ self.qd)
+        Mm = self.end_mass if self.end_mass is not None else \
+            self.mass_matrix(self.q, self.hydrostatics().submerged_length)
+        return float(0.5 * self.qd @ Mm @ self.qd)
 
     def get_state(self) -> dict:
         return {"t": self.t, "q": self.q.copy(), "qd": self.qd.copy(), "qdd": self.qdd.copy(),
                 "top_force": self.top_force.copy(), "reaction": self.reaction.copy(),
-                "impedance": self.impedance.copy(), "last": self.last}
+                "impedance": self.impedance.copy(), "compliance": self.compliance,
+                "end_eval": self.end_eval, "end_mass": self.end_mass,
+                "newton": (self.newton_unconverged, self.newton_worst)}
 
     def restore(self, st: dict):
+        # the arrays of a saved state are never written in place (advance makes new ones): no copies
         self.t = float(st["t"])
-        self.q, self.qd, self.qdd = (np.array(st[k], dtype=float) for k in ("q", "qd", "qdd"))
-        self.top_force = np.array(st["top_force"], dtype=float)
-        self.reaction = np.array(st["reaction"], dtype=float)
-        self.impedance = np.array(st["impedance"], dtype=float)
-        self.last = st.get("last")
+        self.q, self.qd, self.qdd = st["q"].copy(), st["qd"].copy(), st["qdd"].copy()
+        self.top_force, self.reaction, self.impedance = st["top_force"], st["reaction"], st["impedance"]
+        self.compliance = st["compliance"]
+        self.end_eval, self.end_mass = st["end_eval"], st["end_mass"]
+        self.newton_unconverged, self.newton_worst = st["newton"]
 
     # ------------------------------------------------------------------ dynamics
-    def _stiffness(self, q, qd, eta, kin, Q0=None):
-        """-dQ/dq by forward differences (3 columns); the Newton matrix over the macro step, so first
-        order suffices (it sets the convergence rate, not the answer)."""
-        K = np.empty((3, 3))
-        Q0 = self.forces(q, qd, eta, kin)[0] if Q0 is None else Q0
-        for j, h in enumerate((1e-5, 1e-5, 1e-7)):
-            e = np.zeros(3)
-            e[j] = h
-            K[:, j] = -(self.forces(q + e, qd, eta, kin)[0] - Q0) / h
-        return K
-
     def advance(self, dt_macro: float, top_force=(0.0, 0.0), sea: SeaAtHull | None = None,
                 hinge_end=None) -> StepCompliance:
         """Advance by ``dt_macro`` [s].
@@ -181,150 +541,42 @@ class RigidHull:
         (X, Y, X', Y') at the step's end along a cubic; ``self.reaction`` is the
         step-average force on the tendon and ``self.impedance`` its derivative in
         ``hinge_end``.
+
+        Raises ``ModelAssumptionError`` (pitch, submergence, a state no longer finite) or
+        ``ConvergenceError`` (the Newton iteration of a substep); the state is then unchanged.
         """
         p = self.props
         sea = sea if sea is not None else SeaAtHull(n_strips=p.n_strips)
-        mode = self.hinge
-        free = np.array([0, 1, 2]) if mode == "free" else np.array([2])
-        f = np.array([float(top_force[0]), float(top_force[1])]) if mode == "free" else np.zeros(2)
-        Qh = np.array([-f[0], -f[1], 0.0])
-        B = np.array([[-1.0, 0.0], [0.0, -1.0], [0.0, 0.0]])
-        alpha = p.hht_alpha
-        beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
         n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
-        dt = dt_macro / n_sub
-        q, qd = self.q.copy(), self.qd.copy()
-        if mode == "prescribed":
-            ends = np.array(hinge_end, dtype=float)
-            path = np.stack([np.array([q[0], qd[0], ends[0], ends[2]]),
-                             np.array([q[1], qd[1], ends[1], ends[3]])])   # (2 coords, 4 weights)
-
-            def hinge_at(tau):
-                h = _hermite(tau / dt_macro, dt_macro)
-                return path @ h[0], path @ h[1], path @ h[2], h
-        eta0, kin0 = sea.at(0.0)
-        Q0, dQ0, hs0, _ = self.forces(q, qd, eta0, kin0)
-        check_submergence(p, hs0, q[2], self.t)
-        Mm = self.mass_matrix(q, hs0.submerged_length)
-        K = self._stiffness(q, qd, eta0, kin0, Q0)
-        # consistent start acceleration for this step's force (or hinge path)
-        a = np.zeros(3)
-        if mode == "prescribed":
-            a[:2] = hinge_at(0.0)[2]
-            a[2] = (Q0[2] - Mm[2, :2] @ a[:2]) / Mm[2, 2]
-        else:
-            a[free] = np.linalg.solve(Mm[np.ix_(free, free)], (Q0 + Qh)[free])
-        sq = np.zeros((3, 2))
-        sp = np.zeros((3, 2))
-        sa = np.zeros((3, 2))
-        if mode == "free":
-            sa = np.linalg.solve(Mm, B)
-        # prescribed: sensitivities of the pitch to the end state (4 columns), and of the mean reaction
-        sphi, sphid, sphia = np.zeros(4), np.zeros(4), np.zeros(4)
-        if mode == "prescribed":
-            react0 = Mm @ a - Q0
-            impulse = 0.5 * dt * react0[:2]
-            # at the start the hinge position and velocity are given, but its acceleration on the cubic
-            # (and so the consistent pitch acceleration) depends on the end state
-            h0 = hinge_at(0.0)[3]
-            dqa0 = np.zeros((3, 4))
-            dqa0[0, [0, 2]] = h0[2, 2], h0[2, 3]
-            dqa0[1, [1, 3]] = h0[2, 2], h0[2, 3]
-            sphia = -(Mm[2, :2] @ dqa0[:2]) / Mm[2, 2]
-            dqa0[2] = sphia
-            dimpulse = 0.5 * dt * (Mm @ dqa0)[:2]
-        Qn = Q0 + Qh
-        for k in range(n_sub):
-            tau = (k + 1) * dt
-            eta1, kin1 = sea.at(tau)
-            qh = q + dt * qd + dt * dt * (0.5 - beta) * a
-            qdh = qd + dt * (1 - gamma) * a
-            a1 = a.copy()
-            if mode == "prescribed":
-                xh, vh, ah, hb = hinge_at(tau)
-            for _ in range(self.max_newton):
-                q1 = qh + beta * dt * dt * a1
-                qd1 = qdh + gamma * dt * a1
-                if mode == "prescribed":
-                    q1[:2], qd1[:2], a1[:2] = xh, vh, ah
-                Q1, dQ1, hs1, _ = self.forces(q1, qd1, eta1, kin1)
-                M1 = self.mass_matrix(q1, hs1.submerged_length)
-                R = M1 @ a1 - (1 + alpha) * (Q1 + Qh) + alpha * Qn
-                J = M1 + (1 + alpha) * (beta * dt * dt * K - gamma * dt * dQ1)
-                da = np.zeros(3)
-                if mode == "free":
-                    da = np.linalg.solve(J, -R)
-                else:
-                    da[2] = -R[2] / J[2, 2]
-                a1 = a1 + da
-                if np.max(np.abs(da)) <= self.newton_tol * (np.max(np.abs(a1)) + 1e-12):
-                    break
-            q1 = qh + beta * dt * dt * a1
-            qd1 = qdh + gamma * dt * a1
-            if mode == "prescribed":
-                q1[:2], qd1[:2], a1[:2] = xh, vh, ah
-            C = -dQ1
-            if mode == "free":
-                sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
-                sph = sp + dt * (1 - gamma) * sa
-                rhs = B - (1 + alpha) * (K @ sqh + C @ sph) + alpha * (K @ sq + C @ sp)
-                sa = np.linalg.solve(J, rhs)
-                sq = sqh + beta * dt * dt * sa
-                sp = sph + gamma * dt * sa
-            elif mode == "prescribed":
-                # d(hinge path)/d(end state) at tau: X depends on (x1, v1) of X, Y on those of Y
-                dq = np.zeros((3, 4))
-                dqd = np.zeros((3, 4))
-                dqa = np.zeros((3, 4))
-                dq[0, [0, 2]] = hb[0, 2], hb[0, 3]
-                dq[1, [1, 3]] = hb[0, 2], hb[0, 3]
-                dqd[0, [0, 2]] = hb[1, 2], hb[1, 3]
-                dqd[1, [1, 3]] = hb[1, 2], hb[1, 3]
-                dqa[0, [0, 2]] = hb[2, 2], hb[2, 3]
-                dqa[1, [1, 3]] = hb[2, 2], hb[2, 3]
-                sphh = sphi + dt * sphid + dt * dt * (0.5 - beta) * sphia
-                sphdh = sphid + dt * (1 - gamma) * sphia
-                # pitch row of the linearised residual, with the hinge terms moved to the right
-                dq[2], dqd[2] = sphh, sphdh
-                rhs = -(M1[2, :2] @ dqa[:2]) - (1 + alpha) * (K[2] @ dq + C[2] @ dqd)
-                sphia = rhs / J[2, 2]
-                sphi = sphh + beta * dt * dt * sphia
-                sphid = sphdh + gamma * dt * sphia
-                dq[2], dqd[2], dqa[2] = sphi, sphid, sphia
-            Qend = self.forces(q1, qd1, eta1, kin1)[0]
-            if mode == "prescribed":
-                react = M1 @ a1 - Qend
-                w = 0.5 * dt if k == n_sub - 1 else dt
-                impulse = impulse + w * react[:2]
-                dreact = M1 @ dqa + K @ dq + C @ dqd
-                dimpulse = dimpulse + w * dreact[:2]
-            Qn = Qend + Qh
-            q, qd, a = q1, qd1, a1
+        f = np.array([float(top_force[0]), float(top_force[1])]) if self._mode == _FREE else np.zeros(2)
+        ends = np.zeros(4) if hinge_end is None else np.array(hinge_end, dtype=float)
+        q, qd, a = np.empty(3), np.empty(3), np.empty(3)
+        reaction, impedance = np.zeros(2), np.zeros((2, 4))
+        sq, sp = np.zeros((2, 2)), np.zeros((2, 2))
+        end_eval, M_end = np.empty(9), np.empty((3, 3))
+        bad, worst, L0 = hull_step(self._mode, self._hp, self.q, self.qd, float(dt_macro), n_sub, f, sea.eta,
+                                   sea.eta_rate, *sea.arrays(), ends, self.max_newton, self.newton_tol,
+                                   q, qd, a, reaction, impedance, sq, sp, end_eval, M_end)
+        check_submergence_length(p, L0, self.q[2], self.t)
+        t1 = self.t + dt_macro
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-            raise ModelAssumptionError("hull state is no longer finite", time=self.t + dt_macro, where="hull")
-        eta_end, kin_end = sea.at(dt_macro)
-        Qlast, _, hs, Qf_last = self.forces(q, qd, eta_end, kin_end)
-        check_submergence(p, hs, q[2], self.t + dt_macro)
+            raise ModelAssumptionError("hull state is no longer finite", time=t1, where="hull")
+        if bad and worst > self.newton_fail_tol:
+            raise ConvergenceError(f"Newton iteration of the hull's pitch did not converge in {self.max_newton} "
+                                   f"passes (last relative update {worst:.3g} > newton_fail_tol "
+                                   f"{self.newton_fail_tol:g}) in {bad} of {n_sub} substeps", time=t1, where="hull")
+        check_submergence_length(p, end_eval[0], q[2], t1)
+        self.newton_unconverged += bad
+        self.newton_worst = max(self.newton_worst, worst)
         self.q, self.qd, self.qdd = q, qd, a
-        # what the outputs need at the step's end, evaluated once
-        self.last = {"hydrostatics": hs, "forces": Qlast, "fluid": Qf_last,
-                     "mass": self.mass_matrix(q, hs.submerged_length), "eta": eta_end}
-        self.t += dt_macro
-        if mode == "fixed":
-            Qend = Qn - Qh
-            Mend = self.mass_matrix(q, hs.submerged_length)
-            # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
-            Rh = Mend @ a - Qend
-            self.reaction = np.array([-Rh[0], -Rh[1]])
-            self.top_force = self.reaction.copy()
-        elif mode == "prescribed":
-            # reaction on the hull R = M a - Q; the force on the tendon is -R, averaged over the step
-            self.reaction = -impulse / dt_macro
-            self.impedance = -dimpulse / dt_macro
-            self.top_force = self.reaction.copy()
-        else:
-            self.top_force = f
-        return StepCompliance(position=sq[:2].copy(), velocity=sp[:2].copy())
+        self.end_eval, self.end_mass = end_eval, M_end
+        self.t = t1
+        self.reaction = reaction
+        self.top_force = reaction if self._mode != _FREE else f
+        if self._mode == _PRESCRIBED:
+            self.impedance = impedance
+        self.compliance = StepCompliance(position=sq, velocity=sp)
+        return self.compliance
 
     def tension_demand(self, eta: float = 0.0, kin: StripKinematics | None = None, Q=None) -> float:
         """Vertical force [N] the hull would pull the tendon up with if its hinge stood still:

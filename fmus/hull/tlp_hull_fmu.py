@@ -128,20 +128,20 @@ class TlpHull(TlpSlave):
         self.hinge_x, self.hinge_y, self.pitch = map(float, m.q)
         self.hinge_vx, self.hinge_vy, self.pitch_rate = map(float, m.qd)
         self.cm_x, self.cm_y = map(float, m.centre_of_mass())
-        last = m.last
-        if last is None:   # before the first step: evaluate at the initial state
+        if m.end_eval is None:   # before the first step: evaluate at the initial state
             kin = StripKinematics(self._u, self._w, self._du, self._dw)
             Q, _, hs, Qf = m.forces(m.q, m.qd, self.eta, kin)
-            last = {"hydrostatics": hs, "forces": Q, "fluid": Qf,
-                    "mass": m.mass_matrix(m.q, hs.submerged_length), "eta": self.eta}
-        hs = last["hydrostatics"]
-        self.buoyancy, self.submerged_length = hs.buoyancy, hs.submerged_length
-        self.fluid_fx, self.fluid_fy, self.fluid_moment = map(float, last["fluid"])
-        self.tension_demand = m.tension_demand(Q=last["forces"])
+            L, Fb = hs.submerged_length, hs.buoyancy
+        else:
+            e = m.end_eval
+            L, Fb, Q, Qf = e[0], e[1], e[3:6], e[6:9]
+        self.buoyancy, self.submerged_length = float(Fb), float(L)
+        self.fluid_fx, self.fluid_fy, self.fluid_moment = map(float, Qf)
+        self.tension_demand = m.tension_demand(Q=Q)
         self.reaction_fx, self.reaction_fy = map(float, m.reaction)
-        self.kinetic_energy = float(0.5 * m.qd @ last["mass"] @ m.qd)
+        self.kinetic_energy = m.kinetic_energy()
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
-                                        for a in strip_positions(m.q, m.props.n_strips, hs.submerged_length))
+                                        for a in strip_positions(m.q, m.props.n_strips, L))
         for name, i, j, _ in _IMPEDANCE:
             setattr(self, name, float(m.impedance[i, j]))
         if compliance is not None:

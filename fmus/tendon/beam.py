@@ -31,7 +31,8 @@ unconditionally stable for the linear part (the tendon's highest discrete
 frequencies, hundreds of rad/s at 200 nodes, do not limit the step),
 second-order accurate, no numerical damping, and it conserves the energy of
 the undamped linear system to rounding. The quadratic drag is implicit too,
-solved by Newton's method on the pentadiagonal system. The same factorised
+solved by Newton's method on the pentadiagonal system (a banded LU in the
+compiled kernel ``beam_step``; the matrix is symmetric positive definite). The same factorised
 matrix gives the tangent of the step map with respect to the top force:
 the step compliance needed by the interface-Jacobian coupling, for free.
 
@@ -45,10 +46,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import get_lapack_funcs, solve_banded
+from scipy.linalg import solve_banded
 
-from fmus.common.checks import ModelAssumptionError
-from fmus.common.morison import morison_normal
+from fmus.common.checks import ConvergenceError, ModelAssumptionError
+from fmus.common.jit import kernel
+from fmus.common.morison import morison_constants, morison_normal, morison_point
 from fmus.tendon.interface import NodeKinematics, StepCompliance
 from fmus.tendon.properties import TendonProperties
 
@@ -69,20 +71,6 @@ def _to_band(A: np.ndarray, u: int = _BW) -> np.ndarray:
     return ab
 
 
-_GBSV = get_lapack_funcs("gbsv", (np.zeros(1),))
-
-
-def _band_solve(ab: np.ndarray, work: np.ndarray, rhs: np.ndarray, u: int = _BW) -> np.ndarray:
-    """Solve A x = rhs with A in band storage, through LAPACK gbsv directly (scipy's wrapper
-    costs four times the solve at these sizes). ``work`` has 3u+1 rows."""
-    work[:u] = 0.0
-    work[u:] = ab
-    _, _, x, info = _GBSV(u, u, work, rhs, overwrite_ab=1, overwrite_b=0)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"singular tendon matrix (gbsv info {info})")
-    return x
-
-
 def _band_matvec(ab: np.ndarray, x: np.ndarray, u: int = _BW) -> np.ndarray:
     """A @ x for A in LAPACK band storage ab[u + i - j, j] = A[i, j]; x may be (n,) or (n, k)."""
     y = ab[u][:, None] * x if x.ndim == 2 else ab[u] * x
@@ -93,6 +81,215 @@ def _band_matvec(ab: np.ndarray, x: np.ndarray, u: int = _BW) -> np.ndarray:
         y[:-k] += up * x[k:]
         y[k:] += lo * x[:-k]
     return y
+
+
+@kernel
+def _band_mv(ab, x, y, u):
+    """y = A x for A in band storage ab[u + i - j, j] = A[i, j] (x, y of shape (n,))."""
+    n = x.size
+    for i in range(n):
+        acc = 0.0
+        for j in range(max(0, i - u), min(n, i + u + 1)):
+            acc += ab[u + i - j, j] * x[j]
+        y[i] = acc
+
+
+@kernel
+def _band_lu(ab, u):
+    """In-place LU factors (no pivoting) of a banded matrix; the tendon's Newton matrix is
+    symmetric positive definite (positive effective tension, positive mass, drag damping), where
+    elimination without pivoting is stable."""
+    n = ab.shape[1]
+    for k in range(n):
+        piv = ab[u, k]
+        if not piv > 0.0:
+            return k + 1
+        for i in range(k + 1, min(k + u, n - 1) + 1):
+            l = ab[u + i - k, k] / piv
+            ab[u + i - k, k] = l
+            for j in range(k + 1, min(k + u, n - 1) + 1):
+                ab[u + i - j, j] -= l * ab[u + k - j, j]
+    return 0
+
+
+@kernel
+def _band_lu_solve(lu, b, x, u):
+    """x = A^-1 b from ``_band_lu`` factors (b, x of shape (n,))."""
+    n = b.size
+    for i in range(n):
+        acc = b[i]
+        for k in range(max(0, i - u), i):
+            acc -= lu[u + i - k, k] * x[k]
+        x[i] = acc
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for j in range(i + 1, min(n, i + u + 1)):
+            acc -= lu[u + i - j, j] * x[j]
+        x[i] = acc / lu[u, i]
+
+
+@kernel
+def _node_slopes(v, ds, out):
+    """v_x at nodes 1..N: central differences, one-sided at the top (v_0 = 0 at the anchor)."""
+    N = v.size
+    for i in range(N - 1):
+        prev = v[i - 1] if i > 0 else 0.0
+        out[i] = (v[i + 1] - prev) / (2 * ds)
+    out[N - 1] = (v[N - 1] - (v[N - 2] if N > 1 else 0.0)) / ds
+
+
+@kernel
+def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, rayleigh_beta, kd, ki, drag,
+              u, w, du, dw, ddu, ddw, v0, vt0, max_newton, newton_tol, accel_ref, v_out, vt_out, a_out, cx, cv):
+    """One macro step of ``BeamTendon.advance``, compiled: Newmark (trapezoidal) substeps, Newton on the
+    implicit drag with the banded Newton matrix, and the tangent of the end state in the top force.
+
+    A substep's Newton iteration ends when its update is below ``newton_tol`` times the larger of
+    the largest acceleration and ``accel_ref`` [m/s2] (g: near a static state the accelerations
+    vanish and a purely relative test would ask for updates below rounding).
+    Writes the end state and the step compliance (cx = d(Lx, v_N)/d(fx, fy), cv its rate). Returns
+    (substeps whose Newton ended above newton_tol, their largest last relative update, info), info
+    being 0, or the 1-based row where the Newton matrix lost positive definiteness.
+    """
+    BW = 2
+    N = v0.size
+    dt = dt_macro / n_sub
+    K = fx * K_unit + K_fixed
+    beta = rayleigh_beta
+    M = mass
+    v, vt = v0.copy(), vt0.copy()
+    slope = np.empty(N)
+    ut, wt, dut, dwt = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
+    F, dFdv = np.empty(N), np.empty(N)
+    tmp, tmp2 = np.empty(N), np.empty(N)
+    # consistent start acceleration with this step's force and fluid state
+    _node_slopes(v, ds, slope)
+    for i in range(N):
+        f, dfdv, _ = morison_point(u[i], w[i], du[i], dw[i], vt[i], slope[i], kd, ki)
+        F[i], dFdv[i] = f * load_length[i], dfdv * load_length[i]
+        tmp[i] = v[i] + beta * vt[i]
+    _band_mv(K, tmp, tmp2, BW)
+    a = np.empty(N)
+    for i in range(N):
+        a[i] = ((fy if i == N - 1 else 0.0) + F[i] - tmp2[i]) / M[i]
+    # tangent w.r.t. (fx, fy): columns 0 = fx (tension), 1 = fy (lateral)
+    sv, svt, sa = np.zeros((N, 2)), np.zeros((N, 2)), np.empty((N, 2))
+    _band_mv(K_unit, tmp, tmp2, BW)
+    for i in range(N):
+        sa[i, 0] = -tmp2[i] / M[i]
+        sa[i, 1] = (1.0 if i == N - 1 else 0.0) / M[i]
+    J = np.empty_like(K)
+    R, da = np.empty(N), np.empty(N)
+    vh, vth, a1, v1, vt1 = np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N)
+    svh, svth = np.empty((N, 2)), np.empty((N, 2))
+    c1 = 0.25 * dt * dt
+    unconverged = 0
+    worst = 0.0
+    for k in range(n_sub):
+        tau = (k + 1) * dt
+        h = 0.5 * tau * tau
+        for i in range(N):
+            ut[i] = u[i] + du[i] * tau + ddu[i] * h
+            wt[i] = w[i] + dw[i] * tau + ddw[i] * h
+            dut[i] = du[i] + ddu[i] * tau
+            dwt[i] = dw[i] + ddw[i] * tau
+            vh[i] = v[i] + dt * vt[i] + c1 * a[i]
+            vth[i] = vt[i] + 0.5 * dt * a[i]
+            a1[i] = a[i]
+        _node_slopes(v, ds, slope)
+        converged = False
+        rel = 0.0
+        # Newton with backtracking: the residual is the gradient of a strictly convex function (the
+        # drag is monotone in the node velocity), so halving an update that raised the residual makes
+        # the iteration converge where plain Newton can cycle (a relative velocity flipping sign)
+        res_prev = np.inf
+        backtracks = 0
+        for _ in range(max_newton):
+            res = 0.0
+            for i in range(N):
+                v1[i] = vh[i] + c1 * a1[i]
+                vt1[i] = vth[i] + 0.5 * dt * a1[i]
+                f, dfdv, _ = morison_point(ut[i], wt[i], dut[i], dwt[i], vt1[i], slope[i], kd, ki)
+                F[i], dFdv[i] = f * load_length[i], dfdv * load_length[i]
+                tmp[i] = v1[i] + beta * vt1[i]
+            _band_mv(K, tmp, tmp2, BW)
+            for i in range(N):
+                R[i] = -(M[i] * a1[i] + tmp2[i] - F[i] - (fy if i == N - 1 else 0.0))
+                res += R[i] * R[i] / M[i]
+            if res > res_prev and backtracks < 20:
+                for i in range(N):
+                    da[i] *= 0.5
+                    a1[i] -= da[i]
+                backtracks += 1
+                continue
+            res_prev = res
+            cK = c1 + 0.5 * dt * beta
+            for r in range(2 * BW + 1):
+                for j in range(N):
+                    J[r, j] = cK * K[r, j]
+            for j in range(N):
+                J[BW, j] += M[j] - 0.5 * dt * dFdv[j]
+            info = _band_lu(J, BW)
+            if info:
+                return unconverged, worst, info
+            _band_lu_solve(J, R, da, BW)
+            dmax = 0.0
+            amax = 0.0
+            for i in range(N):
+                a1[i] += da[i]
+                dmax = max(dmax, abs(da[i]))
+                amax = max(amax, abs(a1[i]))
+            rel = dmax / (amax + accel_ref)
+            if not drag or dmax <= newton_tol * (amax + accel_ref):
+                converged = True
+                break
+        if not converged:
+            unconverged += 1
+            worst = max(worst, rel)
+        # tangent: same matrix, linear in the sensitivities
+        for i in range(N):
+            v1[i] = vh[i] + c1 * a1[i]
+            vt1[i] = vth[i] + 0.5 * dt * a1[i]
+            tmp[i] = v1[i] + beta * vt1[i]
+        _band_mv(K_unit, tmp, tmp2, BW)
+        for col in range(2):
+            for i in range(N):
+                svh[i, col] = sv[i, col] + dt * svt[i, col] + c1 * sa[i, col]
+                svth[i, col] = svt[i, col] + 0.5 * dt * sa[i, col]
+                tmp[i] = svh[i, col] + beta * svth[i, col]
+            _band_mv(K, tmp, R, BW)
+            for i in range(N):
+                dr = -tmp2[i] if col == 0 else (1.0 if i == N - 1 else 0.0)
+                R[i] = dr - R[i] + dFdv[i] * svth[i, col]
+            _band_lu_solve(J, R, da, BW)
+            for i in range(N):
+                sa[i, col] = da[i]
+                sv[i, col] = svh[i, col] + c1 * da[i]
+                svt[i, col] = svth[i, col] + 0.5 * dt * da[i]
+        for i in range(N):
+            v[i], vt[i], a[i] = v1[i], vt1[i], a1[i]
+    v_out[:] = v
+    vt_out[:] = vt
+    a_out[:] = a
+    # top height Lx = l - 1/2 sum g^2 ds and its rate, differentiated along the tangent
+    dLx0 = dLx1 = dLxt0 = dLxt1 = 0.0
+    for j in range(N):
+        prev, prevt = (v[j - 1], vt[j - 1]) if j > 0 else (0.0, 0.0)
+        g = (v[j] - prev) / ds
+        gd = (vt[j] - prevt) / ds
+        gs0 = (sv[j, 0] - (sv[j - 1, 0] if j > 0 else 0.0)) / ds
+        gs1 = (sv[j, 1] - (sv[j - 1, 1] if j > 0 else 0.0)) / ds
+        gst0 = (svt[j, 0] - (svt[j - 1, 0] if j > 0 else 0.0)) / ds
+        gst1 = (svt[j, 1] - (svt[j - 1, 1] if j > 0 else 0.0)) / ds
+        dLx0 += g * gs0
+        dLx1 += g * gs1
+        dLxt0 += gd * gs0 + g * gst0
+        dLxt1 += gd * gs1 + g * gst1
+    cx[0, 0], cx[0, 1] = -dLx0 * ds, -dLx1 * ds
+    cx[1, 0], cx[1, 1] = sv[N - 1, 0], sv[N - 1, 1]
+    cv[0, 0], cv[0, 1] = -dLxt0 * ds, -dLxt1 * ds
+    cv[1, 0], cv[1, 1] = svt[N - 1, 0], svt[N - 1, 1]
+    return unconverged, worst, 0
 
 
 class BeamTendon:
@@ -126,8 +323,11 @@ class BeamTendon:
         self.v_t = np.zeros(N)
         self.v_tt = np.zeros(N)
         self.top_force = np.array([float(top_tension), 0.0])
-        self.max_newton = 8
-        self.newton_tol = 1e-10  # relative change of the accelerations that ends the Newton loop
+        self.max_newton = 30
+        self.newton_tol = 1e-10  # change of the accelerations, relative to max(|a|, g), that ends the Newton loop
+        self.newton_fail_tol = 1e-6  # a last relative update above it fails the step (ConvergenceError)
+        self.newton_unconverged = 0  # substeps that ended above newton_tol, since the start
+        self._kd, self._ki = morison_constants(props.outer_diameter, props.water_density, props.CD, props.CM)
 
     # ------------------------------------------------------------------ matrices
     def stiffness_band(self, top_tension: float) -> np.ndarray:
@@ -259,76 +459,41 @@ class BeamTendon:
     def advance(self, dt_macro: float, top_force, kinematics: NodeKinematics | None = None) -> StepCompliance:
         """Advance by ``dt_macro`` [s] with the top force (fx, fy) [N] held; return the step compliance.
 
-        Raises :class:`ModelAssumptionError` when the tendon goes slack or the
-        state stops being finite; the state is then that of the step's start.
+        Raises :class:`ModelAssumptionError` when the tendon goes slack or the state stops being
+        finite, :class:`ConvergenceError` when the drag's Newton iteration does not converge; the
+        state is then that of the step's start.
         """
         p = self.props
         N = self.N
         fx, fy = float(top_force[0]), float(top_force[1])
         self.check_tension(fx)
-        kin = kinematics if kinematics is not None else NodeKinematics.still(N)
         n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
-        dt = dt_macro / n_sub
-        K = self.stiffness_band(fx)
-        beta = p.rayleigh_beta
-        M = self.mass
-        load = np.zeros(N)
-        load[-1] = fy
-        Ku = self._K_unit
-        v, vt = self.v, self.v_t
-        # consistent start acceleration with this step's force and fluid state
-        slope = self.node_slopes(v)
-        F, dFdv = self._fluid(kin, 0.0, vt, slope)
-        a = (load + F - _band_matvec(K, v + beta * vt)) / M
-        # tangent w.r.t. (fx, fy): columns 0 = fx (tension), 1 = fy (lateral)
-        sv = np.zeros((N, 2))
-        svt = np.zeros((N, 2))
-        dR = np.zeros((N, 2))
-        dR[-1, 1] = 1.0
-        dR[:, 0] = -_band_matvec(Ku, v + beta * vt)
-        sa = dR / M[:, None]
-        J = np.empty_like(K)
-        work = np.empty((3 * _BW + 1, N))
-        for k in range(n_sub):
-            tau1 = (k + 1) * dt
-            vh = v + dt * vt + 0.25 * dt * dt * a
-            vth = vt + 0.5 * dt * a
-            slope = self.node_slopes(v)
-            a1 = a.copy()
-            for it in range(self.max_newton):
-                v1 = vh + 0.25 * dt * dt * a1
-                vt1 = vth + 0.5 * dt * a1
-                F, dFdv = self._fluid(kin, tau1, vt1, slope)
-                R = M * a1 + _band_matvec(K, v1 + beta * vt1) - F - load
-                J[:] = (0.25 * dt * dt + 0.5 * dt * beta) * K
-                J[_BW] += M - 0.5 * dt * dFdv
-                da = _band_solve(J, work, -R)
-                a1 += da
-                if p.CD == 0.0 or np.max(np.abs(da)) <= self.newton_tol * (np.max(np.abs(a1)) + 1e-30):
-                    break
-            # tangent: same matrix, linear in the sensitivities
-            svh = sv + dt * svt + 0.25 * dt * dt * sa
-            svth = svt + 0.5 * dt * sa
-            v1 = vh + 0.25 * dt * dt * a1
-            vt1 = vth + 0.5 * dt * a1
-            dR[:, 0] = -_band_matvec(Ku, v1 + beta * vt1)
-            rhs = dR - _band_matvec(K, svh + beta * svth) + dFdv[:, None] * svth
-            sa = _band_solve(J, work, rhs)
-            sv = svh + 0.25 * dt * dt * sa
-            svt = svth + 0.5 * dt * sa
-            v, vt, a = v1, vt1, a1
+        kin = kinematics if kinematics is not None else NodeKinematics.still(N)
+        f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        zero = np.zeros(N)
+        ddu = zero if kin.ddu is None else f(kin.ddu)
+        ddw = zero if kin.ddw is None else f(kin.ddw)
+        v, vt, a = np.empty(N), np.empty(N), np.empty(N)
+        cx, cv = np.empty((2, 2)), np.empty((2, 2))
+        bad, worst, info = beam_step(self._K_unit, self._K_fixed, self.mass, self.load_length, self.ds, fx, fy,
+                                     float(dt_macro), n_sub, p.rayleigh_beta, self._kd, self._ki, p.CD != 0.0,
+                                     f(kin.u), f(kin.w), f(kin.du), f(kin.dw), ddu, ddw, self.v, self.v_t,
+                                     self.max_newton, self.newton_tol, p.g, v, vt, a, cx, cv)
+        t1 = self.t + dt_macro
+        if info:
+            raise ModelAssumptionError("tendon Newton matrix not positive definite (compressive effective "
+                                       "tension or negative mass)", time=t1,
+                                       where=f"node at height {self.s[info - 1]:.1f} m")
         if not (np.all(np.isfinite(v)) and np.all(np.isfinite(vt))):
-            bad = int(np.flatnonzero(~np.isfinite(v) | ~np.isfinite(vt))[0])
-            raise ModelAssumptionError("tendon state is no longer finite", time=self.t + dt_macro,
-                                       where=f"node at height {self.s[bad]:.1f} m")
+            bad_node = int(np.flatnonzero(~np.isfinite(v) | ~np.isfinite(vt))[0])
+            raise ModelAssumptionError("tendon state is no longer finite", time=t1,
+                                       where=f"node at height {self.s[bad_node]:.1f} m")
+        if bad and worst > self.newton_fail_tol:
+            raise ConvergenceError(f"Newton iteration of the tendon's drag did not converge in {self.max_newton} "
+                                   f"passes (last relative update {worst:.3g} > newton_fail_tol "
+                                   f"{self.newton_fail_tol:g}) in {bad} of {n_sub} substeps", time=t1, where="tendon")
+        self.newton_unconverged += bad
         self.v, self.v_t, self.v_tt = v, vt, a
-        self.t += dt_macro
+        self.t = t1
         self.top_force = np.array([fx, fy])
-        # top height Lx = l - 1/2 sum g^2 ds and its rate, differentiated along the tangent
-        g, gd = self.slopes(v), self.slopes(vt)
-        Gs, Gst = self._G @ sv, self._G @ svt
-        dLx = -(g @ Gs) * self.ds
-        dLxt = -(gd @ Gs + g @ Gst) * self.ds
-        pos = np.array([dLx, sv[-1]])
-        vel = np.array([dLxt, svt[-1]])
-        return StepCompliance(position=pos, velocity=vel)
+        return StepCompliance(position=cx, velocity=cv)

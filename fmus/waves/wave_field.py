@@ -18,10 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from fmus.common.checks import ParameterError, check_choice, check_int, check_range
+from fmus.common.jit import kernel
 from fmus.waves.dispersion import wave_number
 from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz
 
-__all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum",
+__all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum", "kinematics_kernel",
            "STRETCHING_MODES", "FREQUENCY_RULES"]
 
 STRETCHING_MODES = ("wheeler", "none", "vertical")
@@ -212,27 +213,6 @@ class WaveField:
         return rate.reshape(y.shape)
 
     # ------------------------------------------------------------------ kinematics
-    def _depth_factors(self, x):
-        """cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d), shape x.shape + (N,).
-
-        Written as [e^{k(x-d)} +- e^{-k(x+d)}] / [1 - e^{-2kd}]; the second
-        exponential is below e^{-40} of the first's surface value for
-        components with k d > 40 and is left out for them.
-        """
-        kd = self.k * self.depth
-        e1 = np.exp(self.k * (x[..., None] - self.depth))
-        shallow = self._shallow
-        if shallow.all():
-            e2 = np.exp(-self.k * x[..., None] - kd)
-            return (e1 + e2) * self._inv, (e1 - e2) * self._inv
-        ch, sh = e1 * self._inv, e1 * self._inv
-        if shallow.any():
-            ks = self.k[shallow]
-            e2 = np.exp(-ks * x[..., None] - ks * self.depth) * self._inv[shallow]
-            ch[..., shallow] += e2
-            sh[..., shallow] -= e2
-        return ch, sh
-
     def kinematics(self, x, y, t) -> Kinematics:
         """Fluid velocity and local acceleration at heights ``x`` [m], positions ``y`` [m], times ``t`` [s].
 
@@ -240,44 +220,124 @@ class WaveField:
         above the water (as the stretching mode defines it) get zeros.
         """
         x, y, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, t)))
-        if x.ndim == 1 and x.size > 1 and np.all(t == t.flat[0]):
-            # One instant: stations at y = 0 (undisplaced) share one phase vector; do them apart.
-            at0 = y == 0.0
-            if at0.any() and not at0.all():
-                out = [np.empty(x.shape) for _ in range(4)]
-                for m in (at0, ~at0):
-                    k = self._kinematics(x[m], y[m], t[m])
-                    for o, v in zip(out, (k.u, k.w, k.du, k.dw)):
-                        o[m] = v
-                return Kinematics(*out)
-        return self._kinematics(x, y, t)
+        shape = x.shape
+        xf, yf, tf = (np.ascontiguousarray(a).ravel() for a in (x, y, t))
+        r, dr = self.ramp(tf)
+        out = [np.empty(xf.size) for _ in range(4)]
+        kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self.depth,
+                          STRETCHING_MODES.index(self.stretching), xf, yf, tf, np.ascontiguousarray(r, dtype=float),
+                          np.ascontiguousarray(dr, dtype=float), *out)
+        return Kinematics(*(o.reshape(shape) for o in out))
 
-    def _kinematics(self, x, y, t) -> Kinematics:
-        if y.size and np.all(y == y.flat[0]) and np.all(t == t.flat[0]):
-            # The usual case (stations at their undisplaced y, one instant): one phase vector serves all.
-            theta = self._theta(y.flat[0:1], t.flat[0:1])[0]
+
+_WHEELER, _NONE, _VERTICAL = (STRETCHING_MODES.index(m) for m in ("wheeler", "none", "vertical"))
+_SAME = 1e-14   # relative difference of two spacings that a recurrence treats as equal
+
+
+@kernel
+def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, r, dr, u, w, du, dw):
+    """Airy kinematics of the components at stations (x, y, t), ramp factor r and rate dr per station.
+
+    cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d) are written as [e^{k(x-d)} +- e^{-k(x+d)}] / [1 - e^{-2kd}]
+    (no overflow in deep water; the second exponential is left out where k d > 40). Two
+    recurrences save the transcendental functions that dominate the cost: along stations with
+    the same instant and equally spaced y, the phases rotate by k dy; along equally spaced
+    (stretched) heights, the exponentials are multiplied by e^{+-k dx}. Spacings count as equal to
+    a relative 1e-14; the recurrence restarts from the direct formula wherever they are not, where a
+    station is dry, and where an exponential has decayed below 1e-250 (deep components at depth).
+    """
+    N = k.size
+    c, s = np.empty(N), np.empty(N)
+    cr, sr = np.empty(N), np.empty(N)
+    e1, e2 = np.empty(N), np.empty(N)
+    r1, r2 = np.empty(N), np.empty(N)
+    aw = amp * omega
+    aw2 = aw * omega
+    have_phase = False
+    dy_ref = 0.0
+    have_rot = False
+    have_depth = False
+    dx_ref = 0.0
+    have_ratio = False
+    yp = tp = xp = 0.0
+    for i in range(x.size):
+        # ---- phases at (y_i, t_i)
+        if have_phase and t[i] == tp and y[i] == yp:
+            pass
+        elif have_phase and t[i] == tp:
+            dy = y[i] - yp
+            if not (have_rot and abs(dy - dy_ref) <= _SAME * abs(dy_ref)):
+                for n in range(N):
+                    cr[n] = math.cos(k[n] * dy)
+                    sr[n] = math.sin(k[n] * dy)
+                dy_ref = dy
+                have_rot = True
+            for n in range(N):
+                cn = c[n] * cr[n] - s[n] * sr[n]
+                s[n] = s[n] * cr[n] + c[n] * sr[n]
+                c[n] = cn
         else:
-            theta = self._theta(y, t)
-        c, s = np.cos(theta), np.sin(theta)
-        d = self.depth
-        if self.stretching == "none":
-            x_eval = x
-            wet = x <= d
+            for n in range(N):
+                th = k[n] * y[i] - omega[n] * t[i] + phase[n]
+                c[n] = math.cos(th)
+                s[n] = math.sin(th)
+            have_rot = False
+        have_phase = True
+        yp, tp = y[i], t[i]
+        # ---- the surface and the stretched height
+        xe = x[i]
+        if mode == _NONE:
+            wet = x[i] <= depth
         else:
-            eta = c @ self.amplitude
-            if self.ramp_time > 0:
-                eta = eta * self.ramp(t)[0]
-            wet = x <= d + eta
-            x_eval = x * d / (d + eta) if self.stretching == "wheeler" else np.minimum(x, d)
-        ch, sh = self._depth_factors(np.where(wet, x_eval, d))
-        aw = self.amplitude * self.omega
-        aw2 = aw * self.omega
-        u = np.sum(ch * (c * aw), axis=-1)
-        w = np.sum(sh * (s * aw), axis=-1)
-        du = np.sum(ch * (s * aw2), axis=-1)
-        dw = -np.sum(sh * (c * aw2), axis=-1)
-        z = np.where(wet, 1.0, 0.0)
-        if self.ramp_time > 0:
-            r, dr = self.ramp(t)
-            u, w, du, dw = u * r, w * r, du * r + u * dr, dw * r + w * dr
-        return Kinematics(u * z, w * z, du * z, dw * z)
+            eta = 0.0
+            for n in range(N):
+                eta += c[n] * amp[n]
+            eta *= r[i]
+            wet = x[i] <= depth + eta
+            if mode == _WHEELER:
+                xe = x[i] * depth / (depth + eta)
+            else:
+                xe = min(x[i], depth)
+        if not wet:
+            u[i] = w[i] = du[i] = dw[i] = 0.0
+            have_depth = False
+            continue
+        # ---- depth factors at xe
+        dx = xe - xp
+        if have_depth and have_ratio and abs(dx - dx_ref) <= _SAME * abs(dx_ref):
+            for n in range(N):
+                if e1[n] > 1e-250:
+                    e1[n] *= r1[n]
+                    if shallow[n]:
+                        e2[n] *= r2[n]
+                else:
+                    e1[n] = math.exp(k[n] * (xe - depth))
+                    if shallow[n]:
+                        e2[n] = math.exp(-k[n] * xe - k[n] * depth)
+        else:
+            if have_depth:
+                for n in range(N):
+                    r1[n] = math.exp(k[n] * dx)
+                    r2[n] = 1.0 / r1[n]
+                dx_ref = dx
+                have_ratio = True
+            else:
+                have_ratio = False
+            for n in range(N):
+                e1[n] = math.exp(k[n] * (xe - depth))
+                e2[n] = math.exp(-k[n] * xe - k[n] * depth) if shallow[n] else 0.0
+        have_depth = True
+        xp = xe
+        su = sw = sdu = sdw = 0.0
+        for n in range(N):
+            ch = (e1[n] + e2[n]) * inv[n]
+            sh = (e1[n] - e2[n]) * inv[n]
+            su += ch * (c[n] * aw[n])
+            sw += sh * (s[n] * aw[n])
+            sdu += ch * (s[n] * aw2[n])
+            sdw += sh * (c[n] * aw2[n])
+        ri, dri = r[i], dr[i]
+        u[i] = su * ri
+        w[i] = sw * ri
+        du[i] = sdu * ri + su * dri
+        dw[i] = -sdw * ri + sw * dri
