@@ -24,9 +24,10 @@ class FmuForceBody(Body):
 
     def __init__(self, slave: Slave, extra=()):
         self.slave = slave
-        self._vin = slave.vrs(["hinge_fx", "hinge_fy"])
+        self._in = slave.port(["hinge_fx", "hinge_fy"], write=True)
         self.extra = list(extra)
-        self._vout = slave.vrs(_MOTION + _COMPLIANCE + self.extra)
+        self._iface = slave.port(_MOTION + _COMPLIANCE)
+        self._extra_port = slave.port(self.extra) if self.extra else None
         self.steps = 0
         self.time = 0.0   # wall time spent in this FMU's calls [s]
 
@@ -48,16 +49,19 @@ class FmuForceBody(Body):
 
     def step(self, t, h, lam):
         t0 = time.perf_counter()
-        self.slave.set_real(self._vin, lam)
+        self._in.write(lam)
         self.slave.do_step(t, h)
         self.steps += 1
-        o = self.slave.get_real(self._vout)
-        self._out = o
+        o = self._iface.read().copy()
         self.time += time.perf_counter() - t0
         return o[0:2], o[2:4], o[4:8].reshape(2, 2), o[8:12].reshape(2, 2)
 
     def read_extra(self) -> dict:
-        return dict(zip(self.extra, self._out[12:]))
+        """The ``extra`` outputs after the last step (read now: only when a row is recorded)."""
+        t0 = time.perf_counter()
+        out = dict(zip(self.extra, self._extra_port.read())) if self._extra_port else {}
+        self.time += time.perf_counter() - t0
+        return out
 
 
 _IMPEDANCE = [f"df{a}_d{b}" for a in ("x", "y") for b in ("x", "y", "vx", "vy")]
@@ -68,10 +72,10 @@ class FmuMotionBody(MotionBody):
 
     def __init__(self, slave: Slave, extra=()):
         self.slave = slave
-        self._vin = slave.vrs(["hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end"])
+        self._in = slave.port(["hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end"], write=True)
         self.extra = list(extra)
-        self._vout = slave.vrs(["reaction_fx", "reaction_fy"] + _IMPEDANCE + self.extra)
-        self._extra = np.zeros(len(self.extra))
+        self._iface = slave.port(["reaction_fx", "reaction_fy"] + _IMPEDANCE)
+        self._extra_port = slave.port(self.extra) if self.extra else None
         self.time = 0.0
 
     def save(self):
@@ -92,12 +96,15 @@ class FmuMotionBody(MotionBody):
 
     def step_motion(self, t, h, end_state):
         t0 = time.perf_counter()
-        self.slave.set_real(self._vin, end_state)
+        self._in.write(end_state)
         self.slave.do_step(t, h)
-        o = self.slave.get_real(self._vout)
-        self._extra = o[10:]
+        o = self._iface.read().copy()
         self.time += time.perf_counter() - t0
         return o[0:2], o[2:10].reshape(2, 4)
 
     def read_extra(self) -> dict:
-        return dict(zip(self.extra, self._extra))
+        """The ``extra`` outputs after the last step (read now: only when a row is recorded)."""
+        t0 = time.perf_counter()
+        out = dict(zip(self.extra, self._extra_port.read())) if self._extra_port else {}
+        self.time += time.perf_counter() - t0
+        return out

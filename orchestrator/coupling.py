@@ -24,12 +24,26 @@ a force; they live in ``orchestrator.explicit``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 __all__ = ["Body", "MotionBody", "StepReport", "CouplingAlgorithm", "Ijcsa", "MotionForceNewton",
            "ExplicitMotionForce", "ALGORITHMS", "make_algorithm"]
+
+
+def _norm(v) -> float:
+    return math.hypot(float(v[0]), float(v[1]))
+
+
+def _solve2(J, r) -> np.ndarray:
+    """J^-1 r for a 2 x 2 J (Cramer's rule: numpy's solve costs 40 times more at this size)."""
+    a, b, c, d = float(J[0, 0]), float(J[0, 1]), float(J[1, 0]), float(J[1, 1])
+    det = a * d - b * c
+    if det == 0.0 or not math.isfinite(det):
+        raise np.linalg.LinAlgError(f"singular coupling Jacobian {J.tolist()}")
+    return np.array([(d * r[0] - b * r[1]) / det, (a * r[1] - c * r[0]) / det])
 
 
 class MotionBody:
@@ -70,10 +84,13 @@ class Body:
 @dataclass
 class StepReport:
     force: np.ndarray            # joint force used for the step [N]
-    residual: float              # |g| after the step [m/s]
+    residual: float              # |g| after the step [m/s], or the force residual [N]
     energy_residual: float       # (P_A + P_B) H: power into the joint over the step [J]
     iterations: int
     gap: np.ndarray = field(default_factory=lambda: np.zeros(2))  # x_A - x_B [m]
+    converged: bool = True       # False: the residual stayed above the tolerance; both bodies were
+                                 # restored to the step's start and nothing was accepted
+    tolerance: float = 0.0       # what the residual had to reach
 
 
 class CouplingAlgorithm:
@@ -92,17 +109,33 @@ class CouplingAlgorithm:
         self.beta = float(beta)
         self.extrapolate = extrapolate
         self.steps = 0
+        self._h = self._h_prev = None
 
-    def predictor(self) -> np.ndarray:
+    def predictor(self, h: float | None = None) -> np.ndarray:
+        """The force to start a step of ``h`` [s] with: linear in time through the last two accepted."""
         if self.extrapolate and self.steps >= 2:
-            return 2 * self.lam - self.lam_prev
+            if h is None or h == self._h == self._h_prev:
+                return 2 * self.lam - self.lam_prev
+            return self.lam + (self.lam - self.lam_prev) * (h / self._h)
         return self.lam.copy()
 
     def step(self, t: float, h: float) -> StepReport:
+        """Advance both bodies by one step. A report with ``converged = False`` accepted nothing: the
+        bodies are back at t, for the caller to retry smaller or stop."""
         rep = self._step_impl(t, h)
-        self.lam_prev, self.lam = self.lam, rep.force.copy()
-        self.steps += 1
+        if rep.converged:
+            self.lam_prev, self.lam = self.lam, rep.force.copy()
+            self._h_prev, self._h = self._h, h
+            self.steps += 1
         return rep
+
+    def _rollback(self, sa, sb):
+        """Both bodies back to the step's start (a failed step must leave nothing behind)."""
+        for body, st in ((self.a, sa), (self.b, sb)):
+            try:
+                body.restore(st)
+            except Exception:  # noqa: BLE001 - the first error is the one to report
+                pass
 
     def _step_impl(self, t: float, h: float) -> StepReport:
         raise NotImplementedError
@@ -111,7 +144,7 @@ class CouplingAlgorithm:
         g = (va - vb) + self.beta * (xa - xb) / h
         # the hull feels -lam at va, the tendon lam at vb: net power into the joint
         e = float(lam @ (vb - va)) * h
-        return StepReport(lam.copy(), float(np.linalg.norm(g)), e, iterations, xa - xb)
+        return StepReport(lam.copy(), _norm(g), e, iterations, xa - xb)
 
 
 class Ijcsa(CouplingAlgorithm):
@@ -127,25 +160,34 @@ class Ijcsa(CouplingAlgorithm):
     def _step_impl(self, t, h):
         sa, sb = self.a.save(), self.b.save()
         try:
-            lam = self.predictor()
+            lam = self.predictor(h)
             xa, va, Cxa, Cva = self.a.step(t, h, lam)
             xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
             done = 0
             for k in range(self.iterations):
                 g = (va - vb) + self.beta * (xa - xb) / h
-                if self.tol > 0 and np.linalg.norm(g) <= self.tol:
+                if self.tol > 0 and _norm(g) <= self.tol:
                     break
                 J = (Cva - Cvb) + self.beta / h * (Cxa - Cxb)
-                lam = lam - np.linalg.solve(J, g)
+                lam = lam - _solve2(J, g)
                 self.a.restore(sa)
                 self.b.restore(sb)
                 xa, va, Cxa, Cva = self.a.step(t, h, lam)
                 xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
                 done = k + 1
+            rep = self._report(lam, xa, va, xb, vb, h, done)
+            rep.tolerance = self.tol
+            # with no tolerance the scheme runs its fixed number of correctors: nothing to miss
+            rep.converged = not (self.tol > 0 and rep.residual > self.tol)
+            if not rep.converged:
+                self._rollback(sa, sb)
+        except BaseException:
+            self._rollback(sa, sb)
+            raise
         finally:
             self.a.free(sa)
             self.b.free(sb)
-        return self._report(lam, xa, va, xb, vb, h, done)
+        return rep
 
 
 class MotionForceNewton(CouplingAlgorithm):
@@ -177,33 +219,41 @@ class MotionForceNewton(CouplingAlgorithm):
     def _step_impl(self, t, h):
         sa, sb = self.a.save(), self.b.save()
         try:
-            lam = self.predictor() if self.iterations > 0 else self.lam.copy()
+            lam = self.predictor(h) if self.iterations > 0 else self.lam.copy()
             xb, vb, Cx, Cv = self.b.step(t, h, lam)
-            S = np.concatenate([xb, vb])
-            R, Z = self.a.step_motion(t, h, S)
+            R, Z = self.a.step_motion(t, h, np.concatenate([xb, vb]))
             done = 0
             for k in range(self.iterations):
                 r = R - lam
-                if np.linalg.norm(r) <= self.rel_tol * max(np.linalg.norm(lam), 1.0):
+                if _norm(r) <= self.rel_tol * max(_norm(lam), 1.0):
                     break
-                dS = np.vstack([Cx, Cv])          # 4 x 2
-                J = Z @ dS - np.eye(2)
-                lam = lam - np.linalg.solve(J, r)
+                # J = Z dS/dlam - I, with dS/dlam = [Cx; Cv] (4 x 2)
+                J = Z[:, :2] @ Cx + Z[:, 2:] @ Cv
+                J[0, 0] -= 1.0
+                J[1, 1] -= 1.0
+                lam = lam - _solve2(J, r)
                 self.a.restore(sa)
                 self.b.restore(sb)
                 xb, vb, Cx, Cv = self.b.step(t, h, lam)
-                S = np.concatenate([xb, vb])
-                R, Z = self.a.step_motion(t, h, S)
+                R, Z = self.a.step_motion(t, h, np.concatenate([xb, vb]))
                 done = k + 1
+            # the force the tendon felt was lam; the hull's was R: their difference is the coupling's error
+            e = float((R - lam) @ vb) * h
+            rep = StepReport(lam.copy(), _norm(R - lam), e, done, np.zeros(2))
+            if self.iterations == 0:
+                rep.force = R.copy()      # explicit: the hull's reaction is the next step's force
+                rep.force_used = lam.copy()
+            else:
+                rep.tolerance = self.rel_tol * max(_norm(lam), 1.0)
+                rep.converged = rep.residual <= rep.tolerance
+                if not rep.converged:
+                    self._rollback(sa, sb)
+        except BaseException:
+            self._rollback(sa, sb)
+            raise
         finally:
             self.a.free(sa)
             self.b.free(sb)
-        # the force the tendon felt was lam; the hull's was R: their difference is the coupling's error
-        e = float((R - lam) @ vb) * h
-        rep = StepReport(lam.copy(), float(np.linalg.norm(R - lam)), e, done, np.zeros(2))
-        if self.iterations == 0:
-            rep.force = R.copy()      # explicit: the hull's reaction is the next step's force
-            rep.force_used = lam.copy()
         return rep
 
 

@@ -36,7 +36,7 @@ from orchestrator.recorder import CsvRecorder, Progress
 from orchestrator.scenario import resolve_coupling
 from orchestrator.slave import FmuError, Slave
 
-__all__ = ["CoSimulation", "RunResult", "InterfaceError", "COLUMNS", "write_run_json"]
+__all__ = ["CoSimulation", "RunResult", "InterfaceError", "CouplingError", "COLUMNS", "write_run_json"]
 
 COLUMNS = ["time_s", "hull_surge_m", "hull_heave_m", "hull_pitch_rad", "top_tension_N", "eta_m",
            "tendon_surge_282m_m", "hinge_fy_N", "hull_cm_surge_m", "setdown_m", "joint_residual_m_s",
@@ -45,6 +45,16 @@ COLUMNS = ["time_s", "hull_surge_m", "hull_heave_m", "hull_pitch_rad", "top_tens
 
 class InterfaceError(ValueError):
     """FMUs that do not fit together (sizes, names, units, causalities)."""
+
+
+class CouplingError(RuntimeError):
+    """The coupling iteration did not converge, even on the smallest step allowed: numerics, not physics."""
+
+    def __init__(self, scheme: str, t: float, h: float, residual: float, tolerance: float, unit: str = ""):
+        self.scheme, self.time, self.step, self.residual = scheme, t, h, residual
+        super().__init__(f"t = {t:.6g} s: coupling ({scheme}) did not converge on a step of {h:.4g} s: "
+                         f"residual {residual:.4g} {unit}above the tolerance {tolerance:.4g} "
+                         "(run.coupling_max_halvings reached)")
 
 
 @dataclass
@@ -172,10 +182,20 @@ class CoSimulation:
         self.NT, self.NH = NT, NH
 
     def _connections(self, jacobi: bool = False):
+        """The connections of the run, checked; with ``run.wave_evaluation = local`` (not for the
+        explicit exchange, which is what other tools run) the bodies that the waves load evaluate
+        the sea themselves, and their connections with the waves FMU are left out."""
+        run = self.sc["run"]
+        local = run["wave_evaluation"] == "local" and not jacobi
+        self.local = {"hull": local and run["forcing"] in ("hull", "all"), "tendon": local and run["forcing"] == "all"}
+        # the waves FMU steps when a body takes its outputs, or for the elevation column alone
+        self.step_waves = not self.local["hull"]
         groups: dict[tuple, tuple[list, list]] = {}
         for src, dst in expand_connections(self.sc, self.NT, self.NH, jacobi):
             sf, sv = src.split(".", 1)
             df, dv = dst.split(".", 1)
+            if "waves" in (sf, df) and self.local.get(df if sf == "waves" else sf, False):
+                continue
             ss, ds = self.slaves[sf], self.slaves[df]
             for s, v, want in ((ss, sv, "output"), (ds, dv, "input")):
                 if not s.has(v):
@@ -190,18 +210,25 @@ class CoSimulation:
             g[0].append(ss.variables[sv].valueReference)
             g[1].append(ds.variables[dv].valueReference)
         self.links = {k: (self.slaves[k[0]], v[0], self.slaves[k[1]], v[1]) for k, v in groups.items()}
+        # the same links as ports with their buffers, for the inner loop
+        self.ports = {k: (self.slaves[k[0]].port_refs(v[0]), self.slaves[k[1]].port_refs(v[1], write=True))
+                      for k, v in groups.items()}
 
     def _transfer(self, src: str, dst: str):
-        link = self.links.get((src, dst))
+        link = self.ports.get((src, dst))
         if link:
-            s, sv, d, dv = link
-            d.set_real(dv, s.get_real(sv))
+            link[1].write(link[0].read())
 
     def _initialize(self, hold: float = 0.0):
         """Initialise the FMUs in turn. ``hold`` > 0 sets every FMU's ``hold_inputs_until``: steps before
         it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so)."""
         sc, run = self.sc, self.sc["run"]
         extra = {"hold_inputs_until": hold} if hold else {}
+        local = getattr(self, "local", {"hull": False, "tendon": False})
+        sea = {"waves_" + k: v for k, v in sc.waves_parameters().items()}
+        sea_hull = {"local_waves": True, **sea} if local["hull"] else {}
+        sea_tendon = {"local_waves": True, "waves_displaced": bool(run["displaced_kinematics"]), **sea} \
+            if local["tendon"] else {}
         hp = sc.hull_parameters()
         hp["inertia_volume_scaling"] = bool(hp["inertia_volume_scaling"])
         tl = sc["tendon"]["length"]
@@ -226,12 +253,13 @@ class CoSimulation:
             finally:
                 t_probe.close()
         # 2. the tendon in its static shape under that tension (with the initial offset)
-        self.tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"], **extra},
+        self.tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"], **extra,
+                                     **sea_tendon},
                                inputs={"hinge_fx": T0, "hinge_fy": 0.0})
         top = self.tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
         # 3. the hull on the tendon's top, at its pitch equilibrium there
         self.hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
-                                   "hinge_mode": self.hull_mode, **extra},
+                                   "hinge_mode": self.hull_mode, **extra, **sea_hull},
                              inputs={"hinge_fx": T0, "hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
                                      "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"]})
         T0 = self.hull.get(["tension_demand"])["tension_demand"]
@@ -295,6 +323,49 @@ class CoSimulation:
             yield t1
         progress.done()
 
+    def _advance(self, algo, t: float, h: float, depth: int, diag: dict, max_halvings: int, scheme: str):
+        """The coupled system from t to t + h [s]: waves to the bodies, one coupling step, the bodies'
+        positions back to the waves, the waves to t + h. A coupling step that does not converge left
+        both bodies at t; it is retried as two steps of h/2, down to ``max_halvings`` halvings, and
+        then the run stops with a :class:`CouplingError` naming the scheme, the time and the residual.
+        Returns the report of the last accepted step."""
+        clock = time.perf_counter
+        c0 = clock()
+        self._transfer("waves", "tendon")
+        self._transfer("waves", "hull")
+        c1 = clock()
+        try:
+            rep = algo.step(t, h)
+        except FmuError as exc:
+            if depth < max_halvings and any("did not converge" in m for m in exc.messages):
+                rep = None      # a body's own Newton iteration: retry smaller too
+                diag["body_retries"] = diag.get("body_retries", 0) + 1
+            else:
+                raise
+        c2 = clock()
+        self.timing["master"] += c1 - c0
+        self.timing["coupling"] += c2 - c1
+        if rep is None or not rep.converged:
+            if depth >= max_halvings:
+                raise CouplingError(scheme, t, h, rep.residual, rep.tolerance, diag.get("residual_unit_short", ""))
+            diag["retried_steps"] = diag.get("retried_steps", 0) + 1
+            diag["smallest_step_s"] = min(diag.get("smallest_step_s", h), h / 2)
+            self._advance(algo, t, h / 2, depth + 1, diag, max_halvings, scheme)
+            return self._advance(algo, t + h / 2, h / 2, depth + 1, diag, max_halvings, scheme)
+        self._transfer("hull", "waves")
+        self._transfer("tendon", "waves")
+        if self.step_waves:
+            self.waves.do_step(t, h)
+        self.timing["waves"] += clock() - c2
+        diag["max_coupling_residual"] = max(diag["max_coupling_residual"], rep.residual)
+        diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
+        diag["energy_residual_sum_J"] += rep.energy_residual
+        diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
+        diag["corrector_iterations"] += rep.iterations
+        self._res2 += rep.residual**2
+        self._n_acc += 1
+        return rep
+
     def _shape_recorder(self, H):
         """The tendon's deflected shape every ``run.shape_interval`` seconds, to ``tendon_shape.csv`` in
         long format (time_s, node, height_m, lateral_m): one row per node and instant."""
@@ -316,7 +387,8 @@ class CoSimulation:
         t_now = 0.0
         diag = {"residual_unit": "", "max_coupling_residual": 0.0, "rms_coupling_residual": 0.0, "max_gap_m": 0.0,
                 "energy_residual_sum_J": 0.0, "energy_residual_abs_sum_J": 0.0, "corrector_iterations": 0,
-                "macro_steps": 0}
+                "macro_steps": 0, "retried_steps": 0, "body_retries": 0, "smallest_step_s": H,
+                "wave_evaluation": run["wave_evaluation"]}
         status, message = "completed", ""
         self._open()
         try:
@@ -325,6 +397,7 @@ class CoSimulation:
             diag["coupling_scheme"] = coupling
             if coupling == JACOBI:
                 self._connections(jacobi=True)
+                self.step_waves = True
                 self.hull_mode = "prescribed"
                 self._initialize(hold=H / 2)
                 if self.out_dir is not None:
@@ -340,6 +413,7 @@ class CoSimulation:
                     raise InterfaceError(f"unknown coupling scheme {coupling!r}: choose one of {', '.join(ALGORITHMS)}")
                 motion = issubclass(scheme, MotionForceNewton)
                 self.hull_mode = "prescribed" if motion else "free"
+                diag["residual_unit_short"] = "N " if motion else "m/s "
                 lam0 = self._initialize()
                 hull_extra = ["hinge_x", "hinge_y", "pitch", "cm_y"]
                 hull_body = FmuMotionBody(self.hull, extra=hull_extra) if motion else FmuForceBody(self.hull, hull_extra)
@@ -353,7 +427,7 @@ class CoSimulation:
                 if self.out_dir is not None:
                     self.out_dir.mkdir(parents=True, exist_ok=True)
                     recorder = CsvRecorder(self.out_dir / "timeseries.csv", COLUMNS)
-                eta_vr = self.waves.vrs(["eta"])
+                eta_port = self.hull.port(["sea_eta"]) if self.local["hull"] else self.waves.port(["eta"])
                 first = self.hull.get(["hinge_x", "hinge_y", "pitch", "cm_y"])
                 tfirst = self.tendon.get(["probe_y", "setdown"])
                 row = {"time_s": 0.0, "hull_surge_m": first["hinge_y"], "hull_heave_m": first["hinge_x"] - tl,
@@ -367,37 +441,21 @@ class CoSimulation:
                 if shapes:
                     shapes.snapshot(0.0)
                 progress = Progress(self.label, n_steps * H, enabled=self.progress_enabled)
-                res2 = 0.0
+                self._res2 = 0.0
+                self._n_acc = 0
                 clock = time.perf_counter
                 for n in range(n_steps):
                     t = n * H
                     t_now = t
-                    c0 = clock()
-                    self._transfer("waves", "tendon")
-                    self._transfer("waves", "hull")
-                    c1 = clock()
-                    rep = algo.step(t, H)
-                    c2 = clock()
-                    self._transfer("hull", "waves")
-                    self._transfer("tendon", "waves")
-                    self.waves.do_step(t, H)
+                    rep = self._advance(algo, t, H, 0, diag, run["coupling_max_halvings"], coupling)
                     c3 = clock()
-                    self.timing["master"] += (c1 - c0)
-                    self.timing["waves"] += (c3 - c2)
-                    self.timing["coupling"] += (c2 - c1)
                     t_now = (n + 1) * H
-                    diag["max_coupling_residual"] = max(diag["max_coupling_residual"], rep.residual)
-                    diag["max_gap_m"] = max(diag["max_gap_m"], float(np.max(np.abs(rep.gap))))
-                    diag["energy_residual_sum_J"] += rep.energy_residual
-                    diag["energy_residual_abs_sum_J"] += abs(rep.energy_residual)
-                    diag["corrector_iterations"] += rep.iterations
-                    res2 += rep.residual**2
                     if recorder and (n + 1) % every == 0:
                         hx = hull_body.read_extra()
                         tx = tendon_body.read_extra()
                         recorder.write({"time_s": t_now, "hull_surge_m": hx["hinge_y"], "hull_heave_m": hx["hinge_x"] - tl,
                                         "hull_pitch_rad": hx["pitch"], "top_tension_N": rep.force[0],
-                                        "eta_m": self.waves.get_real(eta_vr)[0],
+                                        "eta_m": eta_port.read()[0],
                                         "tendon_surge_282m_m": tx["probe_y"], "hinge_fy_N": rep.force[1],
                                         "hull_cm_surge_m": hx["cm_y"], "setdown_m": tx["setdown"],
                                         "joint_residual_m_s": 0.0 if motion else rep.residual,
@@ -409,10 +467,12 @@ class CoSimulation:
                     progress.update(t_now)
                 diag["macro_steps"] = n_steps
                 diag["residual_unit"] = "N (force residual |R - lam|)" if motion else "m/s (joint residual |g|)"
-                diag["rms_coupling_residual"] = math.sqrt(res2 / max(n_steps, 1))
+                diag["rms_coupling_residual"] = math.sqrt(self._res2 / max(self._n_acc, 1))
                 progress.update(t_now, force=True)
                 progress.done()
         except FmuError as exc:
+            status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
+        except CouplingError as exc:
             status, message = "failed", f"run stopped at t = {t_now:g} s: {exc}"
         finally:
             if "hull_body" in locals():

@@ -45,11 +45,16 @@ DEFAULTS = {
     "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
             "coupling": "auto", "coupling_iterations": 5, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
             "coupling_beta": 0.5,
-            "initial_offset": 0.0, "displaced_kinematics": False, "shape_interval": 0.0},
+            "initial_offset": 0.0, "displaced_kinematics": False, "shape_interval": 0.0,
+            "wave_evaluation": "local", "coupling_max_halvings": 4},
     "build": {"tendon_nodes": 50, "hull_strips": 10},
 }
 
 FORCING = ("none", "hull", "all")
+WAVE_EVALUATION = ("local", "fmu")
+"""Where the bodies' wave kinematics are computed: ``local`` (default), inside the hull and tendon
+FMUs from the same sea parameters (no 240 values through FMI per step); ``fmu``, by the waves FMU,
+connected to the bodies as in ``system.toml``. The same sea, bit for bit (tests/test_local_waves.py)."""
 TENDON_MODELS = ("beam", "spring")
 
 
@@ -158,6 +163,8 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("run.macro_step", r["macro_step"], 0.0, 10.0, lo_open=True, unit="s")
         check_range("run.output_interval", r["output_interval"], r["macro_step"], unit="s")
         check_choice("run.forcing", r["forcing"], FORCING)
+        check_choice("run.wave_evaluation", r["wave_evaluation"], WAVE_EVALUATION)
+        check_int("run.coupling_max_halvings", r["coupling_max_halvings"], 0, 12)
         if r["shape_interval"] != 0.0:
             check_range("run.shape_interval", r["shape_interval"], r["macro_step"], unit="s")
         check_int("run.coupling_iterations", r["coupling_iterations"], 0, 50)

@@ -7,7 +7,9 @@ logger, so without this an error inside an FMU would be opaque).
 """
 from __future__ import annotations
 
+import ctypes
 import shutil
+from ctypes import CFUNCTYPE, c_double, c_int, c_size_t, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,7 +19,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-__all__ = ["Slave", "FmuError", "LogRecord"]
+__all__ = ["Slave", "FmuError", "LogRecord", "RealPort"]
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
@@ -38,6 +40,43 @@ class FmuError(RuntimeError):
         own = [m for m in messages if not m.startswith("Fatal py exception")] or messages
         detail = ("\n  " + "\n  ".join(own)) if own else ""
         super().__init__(f"FMU '{instance}': {function} returned {status}{detail}")
+
+
+_GET_SET = CFUNCTYPE(c_int, c_void_p, c_void_p, c_size_t, c_void_p)
+_DO_STEP = CFUNCTYPE(c_int, c_void_p, c_double, c_double, c_int)
+_STATE_PTR = CFUNCTYPE(c_int, c_void_p, c_void_p)        # get/free FMUstate: (component, fmi2FMUstate*)
+_STATE = CFUNCTYPE(c_int, c_void_p, c_void_p)            # set FMUstate: (component, fmi2FMUstate)
+
+
+class RealPort:
+    """A fixed list of Real variables of one FMU, read or written with buffers built once.
+
+    The lean path of the master's inner loop: one C call per read or write, no Python list per
+    value (fmpy's ``getReal`` builds two ctypes arrays per call: about 0.2 us per value).
+    ``read()`` returns the port's own buffer, overwritten by the next read: copy what you keep.
+    """
+
+    def __init__(self, slave: "Slave", refs, write: bool):
+        self.slave = slave
+        self.refs = np.ascontiguousarray(refs, dtype=np.uint32)
+        self.values = np.zeros(self.refs.size)
+        self._fn = slave._raw("fmi2SetReal" if write else "fmi2GetReal", _GET_SET)
+        self._name = "setReal" if write else "getReal"
+        self._args = (slave._component, self.refs.ctypes.data, self.refs.size, self.values.ctypes.data)
+
+    def read(self) -> np.ndarray:
+        self.slave._pending.clear()
+        status = self._fn(*self._args)
+        if status > 1:
+            self.slave._failed(self._name, status)
+        return self.values
+
+    def write(self, values):
+        self.values[:] = values
+        self.slave._pending.clear()
+        status = self._fn(*self._args)
+        if status > 1:
+            self.slave._failed(self._name, status)
 
 
 class Slave:
@@ -80,6 +119,12 @@ class Slave:
         self._instantiated = False
         self._call("instantiate", callbacks=cb, loggingOn=True)
         self._instantiated = True
+        self._component = self._fmu.component
+        self._raws: dict = {}
+        self._do_step = self._raw("fmi2DoStep", _DO_STEP)
+        self._get_state = self._raw("fmi2GetFMUstate", _STATE_PTR)
+        self._set_state = self._raw("fmi2SetFMUstate", _STATE)
+        self._free_state = self._raw("fmi2FreeFMUstate", _STATE_PTR)
 
     # ----------------------------------------------------------------- plumbing
     def _on_log(self, env, instance, status, category, message):
@@ -102,6 +147,25 @@ class Slave:
                            status, list(self._pending)) from None
         except Exception as exc:  # instantiate returns None -> plain Exception in fmpy
             raise FmuError(self.name, fname, "failure", list(self._pending) or [str(exc)]) from None
+
+    def _raw(self, name: str, proto):
+        """The FMU's C function ``name`` with a prototype of plain pointers and numbers."""
+        fn = self._raws.get(name)
+        if fn is None:
+            fn = self._raws[name] = proto(ctypes.cast(getattr(self._fmu.dll, name), c_void_p).value)
+        return fn
+
+    def _failed(self, function: str, status: int):
+        name = _STATUS[status] if 0 <= status < 6 else str(status)
+        self._fatal = self._fatal or status >= 4
+        raise FmuError(self.name, function, name, list(self._pending))
+
+    def port(self, names, write: bool = False) -> RealPort:
+        """A :class:`RealPort` over the Real variables ``names`` (to read, or to write with ``write``)."""
+        return RealPort(self, self.vrs(names), write)
+
+    def port_refs(self, refs, write: bool = False) -> RealPort:
+        return RealPort(self, refs, write)
 
     def vrs(self, names) -> list[int]:
         """Value references of ``names``; unknown names raise KeyError naming the FMU."""
@@ -161,19 +225,32 @@ class Slave:
         self._call("exitInitializationMode")
 
     def do_step(self, t: float, h: float):
-        self._call("doStep", currentCommunicationPoint=t, communicationStepSize=h)
+        self._pending.clear()
+        status = self._do_step(self._component, t, h, 1)
+        if status > 1:
+            self._failed("doStep", status)
 
     def get_state(self):
-        s = self._call("getFMUstate")
+        s = c_void_p()
+        self._pending.clear()
+        status = self._get_state(self._component, ctypes.addressof(s))
+        if status > 1:
+            self._failed("getFMUstate", status)
         self._states.append(s)
         return s
 
     def set_state(self, state):
-        self._call("setFMUstate", state)
+        self._pending.clear()
+        status = self._set_state(self._component, state.value)
+        if status > 1:
+            self._failed("setFMUstate", status)
 
     def free_state(self, state):
         self._states.remove(state)
-        self._call("freeFMUstate", state)
+        self._pending.clear()
+        status = self._free_state(self._component, ctypes.addressof(state))
+        if status > 1:
+            self._failed("freeFMUstate", status)
 
     def close(self):
         """Free states and the instance (skipped after a fatal status, as FMI requires), remove the unzip folder.

@@ -60,6 +60,9 @@ class TlpSlave(Fmi2Slave):
         self._slots: dict[int, tuple[str, int | None]] = {}
         self._settable: set[int] = set()
         self._plans: dict[tuple, list] = {}
+        # lazy outputs: attribute -> the function that computes its group, and the stale groups
+        self._group_of: dict[str, object] = {}
+        self._stale: set = set()
 
     # ------------------------------------------------------------- declarations
     def _register_real(self, name, causality, unit, description, getter=None, setter=None,
@@ -116,6 +119,28 @@ class TlpSlave(Fmi2Slave):
             if causality != Fmi2Causality.output:
                 self._settable.add(len(self.vars) - 1)
 
+    # ------------------------------------------------------------- lazy outputs
+    # A master reads a few outputs after each step and rolls back and steps again several times per
+    # macro step: outputs are computed when one of their group is read, once per step, never on
+    # setFMUstate.
+    def lazy_outputs(self, fn, attrs):
+        """The output attributes ``attrs`` are computed by ``fn()`` when one of them is read after a step."""
+        for a in attrs:
+            self._group_of[a] = fn
+        self._stale.add(fn)
+
+    def outputs_changed(self):
+        """The model's state changed (a step, a restored state): every lazy group is stale."""
+        self._stale = set(self._group_of.values())
+
+    def _refresh(self, groups=None):
+        if getattr(self, "model", None) is None or not self._stale:
+            return
+        for g in (list(self._stale) if groups is None else groups):
+            if g in self._stale:
+                self._stale.discard(g)
+                g()
+
     # ------------------------------------------------------------- fast value access
     # pythonfmu calls one Python getter per variable; a master reading a few
     # hundred node outputs each step would spend more time there than in the
@@ -137,6 +162,13 @@ class TlpSlave(Fmi2Slave):
                     g[1].append(i)
                 plan = [(attr, np.array(p), None if ix[0] is None else np.array(ix))
                         for attr, (p, ix) in groups.items()]
+                if not setting:
+                    need = []
+                    for attr in groups:
+                        g = self._group_of.get(attr)
+                        if g is not None and g not in need:
+                            need.append(g)
+                    plan = (plan, need)
             if len(self._plans) < 64:
                 self._plans[key] = plan
         return plan
@@ -144,7 +176,11 @@ class TlpSlave(Fmi2Slave):
     def get_real(self, vrs):
         plan = self._plan(vrs)
         if not plan:
+            self._refresh()
             return super().get_real(vrs)
+        plan, need = plan
+        if self._stale:
+            self._refresh(need)
         out = np.empty(len(vrs))
         for attr, pos, ix in plan:
             out[pos] = getattr(self, attr) if ix is None else getattr(self, attr)[ix]

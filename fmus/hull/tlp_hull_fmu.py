@@ -21,6 +21,7 @@ from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
+from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
 _COMPLIANCE = [(f"d{a}_df{b}", i, j, u) for i, a, u in ((0, "x", "m/N"), (1, "y", "m/N")) for j, b in enumerate("xy")]
 _IMPEDANCE = [(f"df{a}_d{b}", i, j, u) for i, a in enumerate("xy")
@@ -66,6 +67,10 @@ class TlpHull(TlpSlave):
         self.parameter("hinge_mode", "prescribed", "",
                        "prescribed (default): hinge end state in, step-average reaction and impedance out; "
                        "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
+        self.parameter("local_waves", False, "", "Evaluate the sea at the strips and the hull inside this FMU, "
+                       "from the waves_* parameters (the same sea as the waves FMU's, bit for bit), instead of "
+                       "taking the strip[i], eta and eta_rate inputs", bool)
+        declare_sea_parameters(self, "waves_", "With local_waves: ")
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
         for name, unit, what in (("hinge_x_end", "m", "prescribed mode: hinge height at the step's end"),
@@ -98,7 +103,11 @@ class TlpHull(TlpSlave):
                                  ("fluid_moment", "N.m", "Morison moment about the hinge"),
                                  ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed: its step average"),
                                  ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step average"),
-                                 ("kinetic_energy", "J", "Kinetic energy of the hull")):
+                                 ("kinetic_energy", "J", "Kinetic energy of the hull"),
+                                 ("newton_unconverged", "", "Substeps whose Newton iteration ended above its "
+                                  "tolerance (accepted below newton_fail_tol), since the start"),
+                                 ("sea_eta", "m", "Surface elevation at y = 0 now: the hull's own sea with "
+                                  "local_waves, else the eta input")):
             self.scalar(name, C.output, 0.0, unit, what)
         self.hinge_x = 470.0
         for name, i, j, unit in _COMPLIANCE + _COMPLIANCE_V:
@@ -108,7 +117,10 @@ class TlpHull(TlpSlave):
         self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))
         self.array("strip", "y", "_strip_y", C.output, "m", "Surge of the strip centre", np.zeros(n))
         self.model = None
+        self._own_sea = None
+        self._sea_cache = None
         self._history = InputHistory()
+        self._declare_groups()
 
     def _props(self) -> HullProperties:
         names = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
@@ -123,32 +135,75 @@ class TlpHull(TlpSlave):
         return SeaAtHull(self.eta, self.eta_rate,
                          StripKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None))))
 
-    def _publish(self, compliance=None):
+    # ------------------------------------------------------------- outputs, computed when read
+    def _declare_groups(self):
+        motion = ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "pitch", "pitch_rate", "reaction_fx",
+                  "reaction_fy"] + [n for n, *_ in _COMPLIANCE + _COMPLIANCE_V + _IMPEDANCE]
+        self.lazy_outputs(self._publish_motion, motion)
+        self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
+                                                "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy",
+                                                "newton_unconverged"])
+        self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y"])
+        self.lazy_outputs(self._publish_sea, ["sea_eta"])
+
+    def _publish_sea(self):
+        if self._own_sea is not None:
+            self.sea_eta = self._own_sea.elevation_and_rate(0.0, self.model.t)[0]
+        else:
+            self.sea_eta = float(self.eta)
+
+    def _local_sea(self, t: float):
+        """Elevation and strip kinematics at time t [s] from this FMU's own sea (``local_waves``), at
+        the strip positions this FMU would have given a waves FMU."""
+        self._refresh([self._publish_strips])
+        c = self._sea_cache
+        # a coupling iteration steps again from the same instant and state: the same sea
+        if c is None or c[0] != t or not (np.array_equal(c[1], self._strip_x) and np.array_equal(c[2], self._strip_y)):
+            out = c[3] if c is not None else tuple(np.empty(self.n_strips) for _ in range(4))
+            self._own_sea.kinematics_into(self._strip_x, self._strip_y, np.full(self.n_strips, float(t)), *out)
+            c = self._sea_cache = (t, self._strip_x, self._strip_y, out, self._own_sea.elevation_and_rate(0.0, t))
+        for dst, src in zip((self._u, self._w, self._du, self._dw), c[3]):
+            dst[:] = src
+        self.eta, self.eta_rate = c[4]
+
+    def _publish_motion(self):
         m = self.model
         self.hinge_x, self.hinge_y, self.pitch = map(float, m.q)
         self.hinge_vx, self.hinge_vy, self.pitch_rate = map(float, m.qd)
-        self.cm_x, self.cm_y = map(float, m.centre_of_mass())
-        if m.end_eval is None:   # before the first step: evaluate at the initial state
+        self.reaction_fx, self.reaction_fy = map(float, m.reaction)
+        for name, i, j, _ in _IMPEDANCE:
+            setattr(self, name, float(m.impedance[i, j]))
+        c = m.compliance
+        for name, i, j, _ in _COMPLIANCE:
+            setattr(self, name, float(c.position[i, j]))
+        for name, i, j, _ in _COMPLIANCE_V:
+            setattr(self, name, float(c.velocity[i, j]))
+
+    def _end_evaluation(self):
+        """(L_HS, buoyancy, Q, Q_fluid) at the present state: the step's own, or before any step one made now."""
+        m = self.model
+        if m.end_eval is None:
             kin = StripKinematics(self._u, self._w, self._du, self._dw)
             Q, _, hs, Qf = m.forces(m.q, m.qd, self.eta, kin)
-            L, Fb = hs.submerged_length, hs.buoyancy
-        else:
-            e = m.end_eval
-            L, Fb, Q, Qf = e[0], e[1], e[3:6], e[6:9]
+            return hs.submerged_length, hs.buoyancy, Q, Qf
+        e = m.end_eval
+        return e[0], e[1], e[3:6], e[6:9]
+
+    def _publish_loads(self):
+        m = self.model
+        L, Fb, Q, Qf = self._end_evaluation()
+        self.cm_x, self.cm_y = map(float, m.centre_of_mass())
         self.buoyancy, self.submerged_length = float(Fb), float(L)
         self.fluid_fx, self.fluid_fy, self.fluid_moment = map(float, Qf)
         self.tension_demand = m.tension_demand(Q=Q)
-        self.reaction_fx, self.reaction_fy = map(float, m.reaction)
         self.kinetic_energy = m.kinetic_energy()
+        self.newton_unconverged = float(m.newton_unconverged)
+
+    def _publish_strips(self):
+        m = self.model
+        L = m.end_eval[0] if m.end_eval is not None else self._end_evaluation()[0]
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
                                         for a in strip_positions(m.q, m.props.n_strips, L))
-        for name, i, j, _ in _IMPEDANCE:
-            setattr(self, name, float(m.impedance[i, j]))
-        if compliance is not None:
-            for name, i, j, _ in _COMPLIANCE:
-                setattr(self, name, float(compliance.position[i, j]))
-            for name, i, j, _ in _COMPLIANCE_V:
-                setattr(self, name, float(compliance.velocity[i, j]))
 
     def _build(self):
         props = self._props()
@@ -159,17 +214,19 @@ class TlpHull(TlpSlave):
             pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
         self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch, self.hinge_mode)
         check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
+        self._own_sea = make_wave_field(sea_values(self, "waves_")) if self.local_waves else None
         if self.hinge_mode != "free":
             # at rest the hinge takes what the hull's forces leave: the reaction output starts
             # consistent (a fixed-step master hands it to the tendon before the first step)
             m = self.model
             Q = m.forces(m.q, m.qd, self.eta, StripKinematics(self._u, self._w, self._du, self._dw))[0]
             m.reaction = np.array([Q[0], Q[1]], dtype=float)
-        self._publish()
+        self.outputs_changed()
 
     def exit_initialization_mode(self):
         try:
             self._build()
+            self._refresh()
             # a first step under hold_inputs_until keeps the hinge where the hull starts (on the
             # tendon's top), whatever an importer exchanged during initialisation
             self.snapshot_inputs(hinge_x_end=self.hinge_x, hinge_y_end=self.hinge_y, hinge_vx_end=self.hinge_vx,
@@ -179,25 +236,25 @@ class TlpHull(TlpSlave):
 
     def do_step(self, current_time, step_size):
         self.hold_inputs(current_time)
-        saved = self.model.get_state()
+        # no state copy for a failed step: the physics assigns its state only after every check passed
         try:
+            if self._own_sea is not None:
+                self.model.t = current_time
+                self._local_sea(current_time)
             self.model.t = current_time
-            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time),
+            self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time),
                                    (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
             self._history.record(current_time, self._du, self._dw)
-            self._publish(c)
+            self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
-            self.model.restore(saved)
             return self.discard(exc, f"step at t = {current_time:g} s")
         return True
 
     def _get_fmu_state(self):
-        names = [n for n, *_ in _COMPLIANCE + _COMPLIANCE_V]
         return {"model": self.model.get_state() if self.model is not None else None,
                 "inputs": (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy(), self.hinge_x_end, self.hinge_y_end,
                            self.hinge_vx_end, self.hinge_vy_end),
-                "compliance": {n: getattr(self, n) for n in names},
                 "history": self._history.get_state()}
 
     def _set_fmu_state(self, state):
@@ -206,9 +263,7 @@ class TlpHull(TlpSlave):
         self._u, self._w, self._du, self._dw = (np.array(a) for a in (u, w, du, dw))
         if state["model"] is not None:
             self.model.restore(state["model"])
-            self._publish()
-        for n, v in state["compliance"].items():
-            setattr(self, n, v)
+        self.outputs_changed()
         self._history.set_state(state["history"])
 
     @staticmethod

@@ -21,6 +21,7 @@ from fmus.common.checks import check_range
 from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.input_rates import InputHistory
 from fmus.tendon.interface import NodeKinematics
+from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
 _COMPLIANCE = (("dx_dfx", 0, 0, "m/N"), ("dx_dfy", 0, 1, "m/N"), ("dy_dfx", 1, 0, "m/N"), ("dy_dfy", 1, 1, "m/N"))
 _COMPLIANCE_V = (("dvx_dfx", 0, 0), ("dvx_dfy", 0, 1), ("dvy_dfx", 1, 0), ("dvy_dfy", 1, 1))
@@ -39,6 +40,12 @@ class TendonFmuBase(TlpSlave):
         self.declare_input_hold()
         self.parameter("probe_height", 282.0, "m", "Height above the sea floor where probe_y is reported")
         self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)")
+        self.parameter("local_waves", False, "", "Evaluate the sea at the nodes inside this FMU, from the waves_* "
+                       "parameters (the same sea as the waves FMU's, bit for bit), instead of taking the "
+                       "node[i] inputs", bool)
+        self.parameter("waves_displaced", False, "", "With local_waves: kinematics at the nodes' displaced "
+                       "positions (else at their initial heights, y = 0)", bool)
+        declare_sea_parameters(self, "waves_", "With local_waves: ")
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top (tension)")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top (+y)")
         n = self.n_nodes
@@ -67,7 +74,11 @@ class TendonFmuBase(TlpSlave):
         self.array("node", "x", "_node_x", C.output, "m", "Height above the sea floor",
                    470.0 * np.arange(1, n + 1) / n)
         self.model = None
+        self._own_sea = None
+        self._sea_cache = None
+        self._compliance = None
         self._history = InputHistory()
+        self._declare_groups()
 
     # subclasses: build the physics object from the parameters and place it at rest
     def make_model(self):
@@ -76,28 +87,65 @@ class TendonFmuBase(TlpSlave):
     def bottom_tension_of(self) -> float:
         raise NotImplementedError
 
-    def _publish(self, compliance=None):
+    # ------------------------------------------------------------- outputs, computed when read
+    def _declare_groups(self):
+        self.lazy_outputs(self._publish_top, ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "top_tension"]
+                          + [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V])
+        self.lazy_outputs(self._publish_loads, ["bottom_tension", "setdown", "probe_y", "kinetic_energy",
+                                                "strain_energy"])
+        self.lazy_outputs(self._publish_nodes, ["_node_y", "_node_x"])
+
+    def _publish_top(self):
         m = self.model
         self.hinge_x, self.hinge_y = map(float, m.top_position)
         self.hinge_vx, self.hinge_vy = map(float, m.top_velocity)
         self.top_tension = float(m.top_force[0])
+        c = self._compliance
+        if c is not None:
+            for name, i, j, _ in _COMPLIANCE:
+                setattr(self, name, float(c.position[i, j]))
+            for name, i, j in _COMPLIANCE_V:
+                setattr(self, name, float(c.velocity[i, j]))
+
+    def _publish_loads(self):
+        m = self.model
         self.bottom_tension = self.bottom_tension_of()
         self.setdown = float(m.setdown)
         self.probe_y = m.displacement_at(self.probe_height)
         self.kinetic_energy, self.strain_energy = m.energy()
+
+    def _publish_nodes(self):
+        m = self.model
         self._node_y = np.array(m.v, dtype=float)
         self._node_x = np.array(m.node_heights(), dtype=float)
-        if compliance is not None:
-            for name, i, j, _ in _COMPLIANCE:
-                setattr(self, name, float(compliance.position[i, j]))
-            for name, i, j in _COMPLIANCE_V:
-                setattr(self, name, float(compliance.velocity[i, j]))
 
     def _build(self):
         check_range("probe_height", self.probe_height, 0.0, unit="m")
         self.model = self.make_model()
         self.model.check_tension(self.hinge_fx)
-        self._publish()
+        self._compliance = None
+        self.outputs_changed()
+        self._own_sea = make_wave_field(sea_values(self, "waves_")) if self.local_waves else None
+        if self._own_sea is not None:
+            self._sea_x0 = np.array(self.model.node_heights(), dtype=float)
+            self._sea_y0 = np.zeros(self.n_nodes)
+
+    def _local_sea(self, t: float):
+        """The node kinematics at time t [s] from this FMU's own sea (``local_waves``)."""
+        if self.waves_displaced:
+            self._refresh([self._publish_nodes])
+            x, y = self._node_x, self._node_y
+        else:
+            x, y = self._sea_x0, self._sea_y0
+        c = self._sea_cache
+        # a coupling iteration steps again from the same instant and state: the same sea
+        if c is None or c[0] != t or not (np.array_equal(c[1], x) and np.array_equal(c[2], y)):
+            out = c[3] if c is not None else tuple(np.empty(self.n_nodes) for _ in range(4))
+            x, y = np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float)
+            self._own_sea.kinematics_into(x, y, np.full(self.n_nodes, float(t)), *out)
+            c = self._sea_cache = (t, x.copy(), y.copy(), out)
+        for dst, src in zip((self._u, self._w, self._du, self._dw), c[3]):
+            dst[:] = src
 
     def exit_initialization_mode(self):
         try:
@@ -108,28 +156,28 @@ class TendonFmuBase(TlpSlave):
 
     def do_step(self, current_time, step_size):
         self.hold_inputs(current_time)
-        saved = self.model.get_state()
+        # no state copy for a failed step: the physics assigns its state only after every check passed
         try:
+            if self._own_sea is not None:
+                self._local_sea(current_time)
             rates = self._history.rates(current_time, self._du, self._dw)
             kin = NodeKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None)))
             self.model.t = current_time
-            c = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
+            self._compliance = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
             self._history.record(current_time, self._du, self._dw)
-            self._publish(c)
+            self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
-            self.model.restore(saved)
             return self.discard(exc, f"step at t = {current_time:g} s")
         return True
 
     # ------------------------------------------------------------- FMU state
-    # Only what defines the future: the physics state, the inputs and the
-    # last compliance (outputs are recomputed from the state).
+    # Only what defines the future and the outputs: the physics state, the inputs, the last step's
+    # compliance and the input history; outputs are computed again only when read.
     def _get_fmu_state(self):
-        names = [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V]
         return {"model": self.model.get_state() if self.model is not None else None,
                 "inputs": (self.hinge_fx, self.hinge_fy, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy()),
-                "compliance": {n: getattr(self, n) for n in names},
+                "compliance": self._compliance,
                 "history": self._history.get_state()}
 
     def _set_fmu_state(self, state):
@@ -137,9 +185,8 @@ class TendonFmuBase(TlpSlave):
         self._u, self._w, self._du, self._dw = (np.array(a) for a in (u, w, du, dw))
         if state["model"] is not None:
             self.model.restore(state["model"])
-            self._publish()
-        for n, v in state["compliance"].items():
-            setattr(self, n, v)
+        self._compliance = state["compliance"]
+        self.outputs_changed()
         self._history.set_state(state["history"])
 
     @staticmethod

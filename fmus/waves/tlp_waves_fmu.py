@@ -12,14 +12,12 @@ start values (the undisplaced positions it sets once as parameters would be).
 # No "from __future__" here: pythonfmu prepends an import when it rewrites the
 # __init__ defaults at build time, and a __future__ import must come first.
 
-import math
-
 import numpy as np
 from pythonfmu import Fmi2Causality
 
-from fmus.common.checks import check_range
 from fmus.common.fmi_adapter import TlpSlave
-from fmus.waves.wave_field import WaveField, make_spectrum
+from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
+from fmus.waves.wave_field import WaveField
 
 
 class TlpWaves(TlpSlave):
@@ -34,18 +32,7 @@ class TlpWaves(TlpSlave):
         self.n_stations = int(n_stations)
         C = Fmi2Causality
         self.declare_input_hold()
-        self.parameter("spectrum", "pierson-moskowitz", "", "Spectrum: pierson-moskowitz or jonswap", str)
-        self.parameter("Hs", 9.0, "m", "Significant wave height; 0 gives calm water")
-        self.parameter("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs")
-        self.parameter("gamma", 3.3, "", "JONSWAP peak-enhancement factor")
-        self.parameter("n_components", 200, "", "Number of Borgman components N", int)
-        self.parameter("omega_max", 2 * math.pi, "rad/s", "Terminal frequency F of the spectrum")
-        self.parameter("depth", 500.0, "m", "Water depth d (mean water level above the sea floor)")
-        self.parameter("g", 9.81, "m/s2", "Gravitational acceleration")
-        self.parameter("seed", 1, "", "Seed of the random phases (PCG64 raw stream)", int)
-        self.parameter("stretching", "wheeler", "", "Kinematics above the MWL: wheeler, none or vertical", str)
-        self.parameter("frequency_rule", "median", "", "Band frequency: median (energy) or upper (paper)", str)
-        self.parameter("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)")
+        declare_sea_parameters(self)
         n = self.n_stations
         self.array("station", "x", "_x", C.input, "m", "Height above the sea floor",
                    500.0 * (np.arange(n) + 0.5) / n)
@@ -60,24 +47,21 @@ class TlpWaves(TlpSlave):
         self._field = None
 
     def _make_field(self) -> WaveField:
-        spectrum = None if self.Hs == 0.0 else make_spectrum(self.spectrum, self.Hs, self.Tp,
-                                                             self.gamma, self.g)
-        return WaveField(spectrum, n_components=self.n_components, omega_max=self.omega_max,
-                         depth=self.depth, seed=self.seed, frequency_rule=self.frequency_rule,
-                         stretching=self.stretching, g=self.g, ramp_time=self.ramp_time)
+        return make_wave_field(sea_values(self))
 
     def _update(self, t: float):
-        kin = self._field.kinematics(self._x, self._y, t)
-        self._u, self._w, self._du, self._dw = kin.u, kin.w, kin.du, kin.dw
-        self.eta = float(self._field.elevation(0.0, t))
-        self.eta_rate = float(self._field.elevation_rate(0.0, t))
+        n = self.n_stations
+        out = tuple(np.empty(n) for _ in range(4))
+        self._field.kinematics_into(np.ascontiguousarray(self._x, dtype=float),
+                                    np.ascontiguousarray(self._y, dtype=float), np.full(n, float(t)), *out)
+        self._u, self._w, self._du, self._dw = out
+        self.eta, self.eta_rate = self._field.elevation_and_rate(0.0, t)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._t0 = float(start_time)
 
     def exit_initialization_mode(self):
         try:
-            check_range("Hs", self.Hs, 0.0, unit="m")
             self._field = self._make_field()
             self._update(getattr(self, "_t0", 0.0))
             self.snapshot_inputs()

@@ -22,7 +22,7 @@ from fmus.common.jit import kernel
 from fmus.waves.dispersion import wave_number
 from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz
 
-__all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum", "kinematics_kernel",
+__all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum", "kinematics_kernel", "elevation_kernel",
            "STRETCHING_MODES", "FREQUENCY_RULES"]
 
 STRETCHING_MODES = ("wheeler", "none", "vertical")
@@ -160,6 +160,7 @@ class WaveField:
         # cosh(kx)/sinh(kd) = [e^{k(x-d)} + e^{-k(x+d)}] / [1 - e^{-2kd}]: no overflow in deep water
         self._inv = 1.0 / -np.expm1(-2.0 * self.k * self.depth)
         self._shallow = self.k * self.depth <= 40.0
+        self._mode = STRETCHING_MODES.index(self.stretching)
 
     @classmethod
     def from_components(cls, omega, amplitude, phase, depth: float = 500.0,
@@ -177,14 +178,11 @@ class WaveField:
 
     # ------------------------------------------------------------------ ramp
     def ramp(self, t):
-        """Ramp factor r(t) [-] and its rate [1/s] (1 and 0 after ramp_time)."""
+        """Ramp factor r(t) [-] and its rate [1/s] (1 and 0 after ramp_time), at times ``t`` [s]."""
         t = np.asarray(t, dtype=float)
-        if self.ramp_time <= 0:
-            return np.ones_like(t), np.zeros_like(t)
-        x = np.clip(t / self.ramp_time, 0.0, 1.0)
-        r = 0.5 * (1 - np.cos(np.pi * x))
-        dr = np.where((t > 0) & (t < self.ramp_time), 0.5 * np.pi / self.ramp_time * np.sin(np.pi * x), 0.0)
-        return r, dr
+        r, dr = np.empty(t.size), np.empty(t.size)
+        _ramp_array(np.ascontiguousarray(t).ravel(), self.ramp_time, r, dr)
+        return r.reshape(t.shape), dr.reshape(t.shape)
 
     # ------------------------------------------------------------------ elevation
     def _theta(self, y, t):
@@ -201,6 +199,11 @@ class WaveField:
         if self.ramp_time > 0:
             out *= self.ramp(tf)[0]
         return out.reshape(shape)
+
+    def elevation_and_rate(self, y: float, t: float) -> tuple[float, float]:
+        """(eta [m], d eta/dt [m/s]) at one position y [m] and time t [s]: ``elevation`` and
+        ``elevation_rate`` of a single point, in one compiled pass."""
+        return elevation_kernel(self.k, self.omega, self.amplitude, self.phase, float(y), float(t), self.ramp_time)
 
     def elevation_rate(self, y, t):
         """d eta / dt [m/s] at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
@@ -222,12 +225,15 @@ class WaveField:
         x, y, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, t)))
         shape = x.shape
         xf, yf, tf = (np.ascontiguousarray(a).ravel() for a in (x, y, t))
-        r, dr = self.ramp(tf)
         out = [np.empty(xf.size) for _ in range(4)]
-        kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self.depth,
-                          STRETCHING_MODES.index(self.stretching), xf, yf, tf, np.ascontiguousarray(r, dtype=float),
-                          np.ascontiguousarray(dr, dtype=float), *out)
+        self.kinematics_into(xf, yf, tf, *out)
         return Kinematics(*(o.reshape(shape) for o in out))
+
+    def kinematics_into(self, x, y, t, u, w, du, dw):
+        """``kinematics`` at stations given as contiguous float arrays of one size (x, y [m], t [s]),
+        written into u, w, du, dw: the allocation-free path of the FMU adapters."""
+        kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self.depth,
+                          self._mode, self.ramp_time, x, y, t, u, w, du, dw)
 
 
 _WHEELER, _NONE, _VERTICAL = (STRETCHING_MODES.index(m) for m in ("wheeler", "none", "vertical"))
@@ -235,24 +241,28 @@ _SAME = 1e-14   # relative difference of two spacings that a recurrence treats a
 
 
 @kernel
-def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, r, dr, u, w, du, dw):
-    """Airy kinematics of the components at stations (x, y, t), ramp factor r and rate dr per station.
+def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, ramp_time, x, y, t, u, w, du, dw):
+    """Airy kinematics of the components at stations (x, y, t), with the ramp of ``ramp_time`` [s].
 
     cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d) are written as [e^{k(x-d)} +- e^{-k(x+d)}] / [1 - e^{-2kd}]
     (no overflow in deep water; the second exponential is left out where k d > 40). Two
     recurrences save the transcendental functions that dominate the cost: along stations with
     the same instant and equally spaced y, the phases rotate by k dy; along equally spaced
-    (stretched) heights, the exponentials are multiplied by e^{+-k dx}. Spacings count as equal to
-    a relative 1e-14; the recurrence restarts from the direct formula wherever they are not, where a
-    station is dry, and where an exponential has decayed below 1e-250 (deep components at depth).
+    (stretched) heights rising from one station to the next, the exponentials are multiplied by
+    e^{+-k dx}. Spacings count as equal to a relative 1e-14; where a spacing is new, the station
+    takes the direct formula (and the next station at the same spacing the recurrence), and so
+    does a station after a dry one. So a run of equally spaced stations gives the same bits
+    whatever stations come before it in the call: a body evaluating its own stations gets the
+    waves FMU's values exactly. An exponential below 1e-300
+    is taken as 0 where it is computed (a deep component at depth; what it leaves out at the
+    stations above is below 1e-19 of its amplitude, and no product goes subnormal).
     """
     N = k.size
     c, s = np.empty(N), np.empty(N)
     cr, sr = np.empty(N), np.empty(N)
+    ca, sa, ca2, sa2 = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
     e1, e2 = np.empty(N), np.empty(N)
     r1, r2 = np.empty(N), np.empty(N)
-    aw = amp * omega
-    aw2 = aw * omega
     have_phase = False
     dy_ref = 0.0
     have_rot = False
@@ -260,28 +270,45 @@ def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, 
     dx_ref = 0.0
     have_ratio = False
     yp = tp = xp = 0.0
+    eta0 = 0.0
+    ri = 1.0
+    dri = 0.0
     for i in range(x.size):
-        # ---- phases at (y_i, t_i)
+        # ---- phases at (y_i, t_i), and what depends on them alone
+        new_phase = True
         if have_phase and t[i] == tp and y[i] == yp:
-            pass
-        elif have_phase and t[i] == tp:
-            dy = y[i] - yp
-            if not (have_rot and abs(dy - dy_ref) <= _SAME * abs(dy_ref)):
-                for n in range(N):
-                    cr[n] = math.cos(k[n] * dy)
-                    sr[n] = math.sin(k[n] * dy)
-                dy_ref = dy
-                have_rot = True
+            new_phase = False
+        elif have_phase and t[i] == tp and have_rot and abs((y[i] - yp) - dy_ref) <= _SAME * abs(dy_ref):
             for n in range(N):
                 cn = c[n] * cr[n] - s[n] * sr[n]
                 s[n] = s[n] * cr[n] + c[n] * sr[n]
                 c[n] = cn
         else:
+            # the phases from the formula; where the instant is the same, the rotation to this y
+            # is kept for a next station at the same spacing (so that a station's result does not
+            # depend on the stations before it in the call, except through repeated spacings)
             for n in range(N):
                 th = k[n] * y[i] - omega[n] * t[i] + phase[n]
                 c[n] = math.cos(th)
                 s[n] = math.sin(th)
             have_rot = False
+            if have_phase and t[i] == tp:
+                dy_ref = y[i] - yp
+                for n in range(N):
+                    cr[n] = math.cos(k[n] * dy_ref)
+                    sr[n] = math.sin(k[n] * dy_ref)
+                have_rot = True
+        if new_phase:
+            ri, dri = ramp_factor(t[i], ramp_time)
+            eta0 = 0.0
+            for n in range(N):
+                aw = amp[n] * omega[n]
+                aw2 = aw * omega[n]
+                ca[n] = c[n] * aw
+                sa[n] = s[n] * aw
+                ca2[n] = c[n] * aw2
+                sa2[n] = s[n] * aw2
+                eta0 += c[n] * amp[n]
         have_phase = True
         yp, tp = y[i], t[i]
         # ---- the surface and the stretched height
@@ -289,10 +316,7 @@ def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, 
         if mode == _NONE:
             wet = x[i] <= depth
         else:
-            eta = 0.0
-            for n in range(N):
-                eta += c[n] * amp[n]
-            eta *= r[i]
+            eta = eta0 * ri
             wet = x[i] <= depth + eta
             if mode == _WHEELER:
                 xe = x[i] * depth / (depth + eta)
@@ -304,27 +328,21 @@ def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, 
             continue
         # ---- depth factors at xe
         dx = xe - xp
-        if have_depth and have_ratio and abs(dx - dx_ref) <= _SAME * abs(dx_ref):
+        if have_depth and have_ratio and dx > 0.0 and abs(dx - dx_ref) <= _SAME * dx_ref:
             for n in range(N):
-                if e1[n] > 1e-250:
-                    e1[n] *= r1[n]
-                    if shallow[n]:
-                        e2[n] *= r2[n]
-                else:
-                    e1[n] = math.exp(k[n] * (xe - depth))
-                    if shallow[n]:
-                        e2[n] = math.exp(-k[n] * xe - k[n] * depth)
+                e1[n] *= r1[n]
+                e2[n] *= r2[n]
         else:
-            if have_depth:
+            have_ratio = False
+            if have_depth and dx > 0.0:
                 for n in range(N):
                     r1[n] = math.exp(k[n] * dx)
                     r2[n] = 1.0 / r1[n]
                 dx_ref = dx
                 have_ratio = True
-            else:
-                have_ratio = False
             for n in range(N):
-                e1[n] = math.exp(k[n] * (xe - depth))
+                v1 = math.exp(k[n] * (xe - depth))
+                e1[n] = v1 if v1 > 1e-300 else 0.0
                 e2[n] = math.exp(-k[n] * xe - k[n] * depth) if shallow[n] else 0.0
         have_depth = True
         xp = xe
@@ -332,12 +350,41 @@ def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, x, y, t, 
         for n in range(N):
             ch = (e1[n] + e2[n]) * inv[n]
             sh = (e1[n] - e2[n]) * inv[n]
-            su += ch * (c[n] * aw[n])
-            sw += sh * (s[n] * aw[n])
-            sdu += ch * (s[n] * aw2[n])
-            sdw += sh * (c[n] * aw2[n])
-        ri, dri = r[i], dr[i]
+            su += ch * ca[n]
+            sw += sh * sa[n]
+            sdu += ch * sa2[n]
+            sdw += sh * ca2[n]
         u[i] = su * ri
         w[i] = sw * ri
         du[i] = sdu * ri + su * dri
         dw[i] = -sdw * ri + sw * dri
+
+
+@kernel
+def ramp_factor(t, ramp_time):
+    """The half-cosine ramp r(t) = (1 - cos(pi t / T)) / 2 [-] and its rate [1/s]; 1 and 0 for T <= 0."""
+    if ramp_time <= 0.0:
+        return 1.0, 0.0
+    x = min(max(t / ramp_time, 0.0), 1.0)
+    r = 0.5 * (1 - math.cos(math.pi * x))
+    dr = 0.5 * math.pi / ramp_time * math.sin(math.pi * x) if 0.0 < t < ramp_time else 0.0
+    return r, dr
+
+
+@kernel
+def _ramp_array(t, ramp_time, r, dr):
+    for i in range(t.size):
+        r[i], dr[i] = ramp_factor(t[i], ramp_time)
+
+
+@kernel
+def elevation_kernel(k, omega, amp, phase, y, t, ramp_time):
+    """(eta [m], d eta/dt [m/s]) at one point y [m] and time t [s], with the ramp of ``ramp_time`` [s]."""
+    r, dr = ramp_factor(t, ramp_time)
+    e = 0.0
+    de = 0.0
+    for n in range(k.size):
+        th = k[n] * y - omega[n] * t + phase[n]
+        e += amp[n] * math.cos(th)
+        de += amp[n] * omega[n] * math.sin(th)
+    return e * r, de * r + e * dr

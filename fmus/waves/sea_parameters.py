@@ -1,0 +1,50 @@
+"""The parameters that define a sea, declared once: for the waves FMU, and for the body FMUs that
+evaluate the same sea at their own stations (``local_waves``).
+
+Each entry is (name, default, unit, description, kind). ``make_wave_field`` builds the
+``WaveField`` from a mapping of these names; ``Hs = 0`` is calm water (a field of no components).
+"""
+from __future__ import annotations
+
+import math
+
+from fmus.common.checks import check_range
+from fmus.waves.wave_field import WaveField, make_spectrum
+
+__all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters"]
+
+SEA_PARAMETERS = (
+    ("spectrum", "pierson-moskowitz", "", "Spectrum: pierson-moskowitz or jonswap", str),
+    ("Hs", 9.0, "m", "Significant wave height; 0 gives calm water", float),
+    ("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs", float),
+    ("gamma", 3.3, "", "JONSWAP peak-enhancement factor", float),
+    ("n_components", 200, "", "Number of Borgman components N", int),
+    ("omega_max", 2 * math.pi, "rad/s", "Terminal frequency F of the spectrum", float),
+    ("depth", 500.0, "m", "Water depth d (mean water level above the sea floor)", float),
+    ("g", 9.81, "m/s2", "Gravitational acceleration", float),
+    ("seed", 1, "", "Seed of the random phases (PCG64 raw stream)", int),
+    ("stretching", "wheeler", "", "Kinematics above the MWL: wheeler, none or vertical", str),
+    ("frequency_rule", "median", "", "Band frequency: median (energy) or upper (paper)", str),
+    ("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)", float),
+)
+
+
+def make_wave_field(values: dict) -> WaveField:
+    """The sea of ``values`` (a mapping with every name of ``SEA_PARAMETERS``)."""
+    v = values
+    check_range("Hs", v["Hs"], 0.0, unit="m")
+    spectrum = None if v["Hs"] == 0.0 else make_spectrum(v["spectrum"], v["Hs"], v["Tp"], v["gamma"], v["g"])
+    return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"], depth=v["depth"],
+                     seed=int(v["seed"]), frequency_rule=v["frequency_rule"], stretching=v["stretching"],
+                     g=v["g"], ramp_time=v["ramp_time"])
+
+
+def declare_sea_parameters(slave, prefix: str = "", what: str = ""):
+    """Declare every sea parameter on an FMU adapter (``TlpSlave.parameter``), named ``prefix + name``."""
+    for name, default, unit, description, kind in SEA_PARAMETERS:
+        slave.parameter(prefix + name, default, unit, what + description, kind)
+
+
+def sea_values(slave, prefix: str = "") -> dict:
+    """The sea parameters of an adapter, by their unprefixed names."""
+    return {name: getattr(slave, prefix + name) for name, *_ in SEA_PARAMETERS}
