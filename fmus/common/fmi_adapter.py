@@ -103,6 +103,13 @@ class TlpSlave(Fmi2Slave):
         setattr(self, name, value)
         self._register_real(name, causality, unit, description)
 
+    def scalar_view(self, name, causality, attr, index, unit, description):
+        """A Real output ``name`` that is element ``index`` of the numpy array ``self.<attr>`` (outputs
+        that change together are published as one array, not one attribute each)."""
+        getter = (lambda: float(getattr(self, attr)[index]))
+        self._register_real(name, causality, unit, description, getter=getter)
+        self._slots[len(self.vars) - 1] = (attr, index)
+
     def array(self, prefix, field, attr, causality, unit, description, start):
         """Scalars ``prefix[i].field`` (i from 1) backed by the numpy array ``self.<attr>``."""
         start = np.asarray(start, dtype=float)

@@ -238,13 +238,15 @@ def _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt):
 
 @kernel
 def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, dw, ddu, ddw, ends,
-              max_newton, newton_tol, q_out, qd_out, a_out, reaction, impedance, sq_out, sp_out, end_eval, M_end):
+              max_newton, newton_tol, q_out, qd_out, a_out, reaction, impedance, sq_out, sp_out, end_eval, M_end,
+              strip_x, strip_y):
     """One macro step of ``RigidHull.advance`` (see there), compiled.
 
     Writes the end state (q_out, qd_out, a_out), the hinge reaction and impedance, the step
-    compliance (sq_out, sp_out: 2 x 2) and the end-of-step evaluation end_eval = (L_HS, buoyancy, arm,
-    Q (3), Q_fluid (3)) with its mass matrix M_end. Returns (substeps whose Newton did not reach
-    newton_tol, the largest last relative update among them, L_HS at the start).
+    compliance (sq_out, sp_out: 2 x 2), the end-of-step evaluation end_eval = (L_HS, buoyancy, arm,
+    Q (3), Q_fluid (3)) with its mass matrix M_end, and the strip centres (heights, surges) at the
+    end. Returns (substeps whose Newton did not reach newton_tol, the largest last relative update
+    among them, L_HS at the start, whether the end state is finite).
     """
     alpha = hp[_ALPHA]
     beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
@@ -437,7 +439,19 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         for j in range(2):
             sq_out[i, j] = sq[i, j]
             sp_out[i, j] = sp[i, j]
-    return unconverged, worst, L0
+    # the strip centres at the end (strip_positions)
+    ns = strip_x.size
+    dz = max(L_end, 0.0) / ns
+    c_end, s_end = math.cos(q[2]), math.sin(q[2])
+    for i in range(ns):
+        zeta = (i + 0.5) * dz
+        strip_x[i] = q[0] + zeta * c_end
+        strip_y[i] = q[1] + zeta * s_end
+    finite = True
+    for i in range(3):
+        if not (math.isfinite(q[i]) and math.isfinite(qd[i])):
+            finite = False
+    return unconverged, worst, L0, finite
 
 
 # ---------------------------------------------------------------------- the hull
@@ -472,6 +486,7 @@ class RigidHull:
         # end-of-step evaluation: (L_HS, buoyancy, arm, Q (3), Q_fluid (3)) and its mass matrix
         self.end_eval = None
         self.end_mass = None
+        self.end_strips = None    # strip centres (heights, surges) [m] at the end of the last step
 
     # ------------------------------------------------------------------ model
     def mass_matrix(self, q, submerged_length: float) -> np.ndarray:
@@ -517,7 +532,7 @@ class RigidHull:
         return {"t": self.t, "q": self.q.copy(), "qd": self.qd.copy(), "qdd": self.qdd.copy(),
                 "top_force": self.top_force.copy(), "reaction": self.reaction.copy(),
                 "impedance": self.impedance.copy(), "compliance": self.compliance,
-                "end_eval": self.end_eval, "end_mass": self.end_mass,
+                "end_eval": self.end_eval, "end_mass": self.end_mass, "end_strips": self.end_strips,
                 "newton": (self.newton_unconverged, self.newton_worst)}
 
     def restore(self, st: dict):
@@ -526,7 +541,7 @@ class RigidHull:
         self.q, self.qd, self.qdd = st["q"].copy(), st["qd"].copy(), st["qdd"].copy()
         self.top_force, self.reaction, self.impedance = st["top_force"], st["reaction"], st["impedance"]
         self.compliance = st["compliance"]
-        self.end_eval, self.end_mass = st["end_eval"], st["end_mass"]
+        self.end_eval, self.end_mass, self.end_strips = st["end_eval"], st["end_mass"], st["end_strips"]
         self.newton_unconverged, self.newton_worst = st["newton"]
 
     # ------------------------------------------------------------------ dynamics
@@ -554,12 +569,13 @@ class RigidHull:
         reaction, impedance = np.zeros(2), np.zeros((2, 4))
         sq, sp = np.zeros((2, 2)), np.zeros((2, 2))
         end_eval, M_end = np.empty(9), np.empty((3, 3))
-        bad, worst, L0 = hull_step(self._mode, self._hp, self.q, self.qd, float(dt_macro), n_sub, f, sea.eta,
-                                   sea.eta_rate, *sea.arrays(), ends, self.max_newton, self.newton_tol,
-                                   q, qd, a, reaction, impedance, sq, sp, end_eval, M_end)
+        sx, sy = np.empty(p.n_strips), np.empty(p.n_strips)
+        bad, worst, L0, finite = hull_step(self._mode, self._hp, self.q, self.qd, float(dt_macro), n_sub, f, sea.eta,
+                                           sea.eta_rate, *sea.arrays(), ends, self.max_newton, self.newton_tol,
+                                           q, qd, a, reaction, impedance, sq, sp, end_eval, M_end, sx, sy)
         check_submergence_length(p, L0, self.q[2], self.t)
         t1 = self.t + dt_macro
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if not finite:
             raise ModelAssumptionError("hull state is no longer finite", time=t1, where="hull")
         if bad and worst > self.newton_fail_tol:
             raise ConvergenceError(f"Newton iteration of the hull's pitch did not converge in {self.max_newton} "
@@ -570,6 +586,7 @@ class RigidHull:
         self.newton_worst = max(self.newton_worst, worst)
         self.q, self.qd, self.qdd = q, qd, a
         self.end_eval, self.end_mass = end_eval, M_end
+        self.end_strips = (sx, sy)
         self.t = t1
         self.reaction = reaction
         self.top_force = reaction if self._mode != _FREE else f

@@ -27,6 +27,10 @@ _COMPLIANCE = [(f"d{a}_df{b}", i, j, u) for i, a, u in ((0, "x", "m/N"), (1, "y"
 _IMPEDANCE = [(f"df{a}_d{b}", i, j, u) for i, a in enumerate("xy")
               for j, (b, u) in enumerate((("x", "N/m"), ("y", "N/m"), ("vx", "N.s/m"), ("vy", "N.s/m")))]
 _COMPLIANCE_V = [(f"dv{a}_df{b}", i, j, "m/(N.s)") for i, a in ((0, "x"), (1, "y")) for j, b in enumerate("xy")]
+# the interface outputs, published together as one array: the hinge state, the reaction, the
+# step compliance (position, velocity) and the impedance
+_IFACE = (["hinge_x", "hinge_y", "pitch", "hinge_vx", "hinge_vy", "pitch_rate", "reaction_fx", "reaction_fy"]
+          + [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V] + [n for n, *_ in _IMPEDANCE])
 
 
 class TlpHull(TlpSlave):
@@ -87,6 +91,8 @@ class TlpHull(TlpSlave):
                                         ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
                                         ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
             self.array("strip", field, attr, C.input, unit, what, np.zeros(n))
+        self._iface = np.zeros(len(_IFACE))
+        self._iface[0] = 470.0
         for name, unit, what in (("hinge_x", "m", "Hinge height above the sea floor"),
                                  ("hinge_y", "m", "Hinge surge"),
                                  ("hinge_vx", "m/s", "Hinge vertical velocity"),
@@ -108,12 +114,16 @@ class TlpHull(TlpSlave):
                                   "tolerance (accepted below newton_fail_tol), since the start"),
                                  ("sea_eta", "m", "Surface elevation at y = 0 now: the hull's own sea with "
                                   "local_waves, else the eta input")):
-            self.scalar(name, C.output, 0.0, unit, what)
-        self.hinge_x = 470.0
+            if name in _IFACE:
+                self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit, what)
+            else:
+                self.scalar(name, C.output, 0.0, unit, what)
         for name, i, j, unit in _COMPLIANCE + _COMPLIANCE_V:
-            self.scalar(name, C.output, 0.0, unit, f"Step compliance of the hinge state, row {i}, column {j}")
+            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
+                             f"Step compliance of the hinge state, row {i}, column {j}")
         for name, i, j, unit in _IMPEDANCE:
-            self.scalar(name, C.output, 0.0, unit, "prescribed mode: d(step-average force on the tendon)/d(end state)")
+            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
+                             "prescribed mode: d(step-average force on the tendon)/d(end state)")
         self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))
         self.array("strip", "y", "_strip_y", C.output, "m", "Surge of the strip centre", np.zeros(n))
         self.model = None
@@ -137,9 +147,7 @@ class TlpHull(TlpSlave):
 
     # ------------------------------------------------------------- outputs, computed when read
     def _declare_groups(self):
-        motion = ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "pitch", "pitch_rate", "reaction_fx",
-                  "reaction_fy"] + [n for n, *_ in _COMPLIANCE + _COMPLIANCE_V + _IMPEDANCE]
-        self.lazy_outputs(self._publish_motion, motion)
+        self.lazy_outputs(self._publish_motion, ["_iface"])
         self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
                                                 "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy",
                                                 "newton_unconverged"])
@@ -168,16 +176,9 @@ class TlpHull(TlpSlave):
 
     def _publish_motion(self):
         m = self.model
-        self.hinge_x, self.hinge_y, self.pitch = map(float, m.q)
-        self.hinge_vx, self.hinge_vy, self.pitch_rate = map(float, m.qd)
-        self.reaction_fx, self.reaction_fy = map(float, m.reaction)
-        for name, i, j, _ in _IMPEDANCE:
-            setattr(self, name, float(m.impedance[i, j]))
         c = m.compliance
-        for name, i, j, _ in _COMPLIANCE:
-            setattr(self, name, float(c.position[i, j]))
-        for name, i, j, _ in _COMPLIANCE_V:
-            setattr(self, name, float(c.velocity[i, j]))
+        self._iface = np.concatenate([m.q, m.qd, m.reaction, c.position.ravel(), c.velocity.ravel(),
+                                      m.impedance.ravel()])
 
     def _end_evaluation(self):
         """(L_HS, buoyancy, Q, Q_fluid) at the present state: the step's own, or before any step one made now."""
@@ -201,7 +202,10 @@ class TlpHull(TlpSlave):
 
     def _publish_strips(self):
         m = self.model
-        L = m.end_eval[0] if m.end_eval is not None else self._end_evaluation()[0]
+        if m.end_strips is not None:
+            self._strip_x, self._strip_y = m.end_strips
+            return
+        L = self._end_evaluation()[0]
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
                                         for a in strip_positions(m.q, m.props.n_strips, L))
 
@@ -229,8 +233,8 @@ class TlpHull(TlpSlave):
             self._refresh()
             # a first step under hold_inputs_until keeps the hinge where the hull starts (on the
             # tendon's top), whatever an importer exchanged during initialisation
-            self.snapshot_inputs(hinge_x_end=self.hinge_x, hinge_y_end=self.hinge_y, hinge_vx_end=self.hinge_vx,
-                                 hinge_vy_end=self.hinge_vy)
+            x, y, _, vx, vy = self._iface[:5]
+            self.snapshot_inputs(hinge_x_end=x, hinge_y_end=y, hinge_vx_end=vx, hinge_vy_end=vy)
         except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
             self.fail(exc, "initialisation")
 

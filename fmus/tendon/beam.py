@@ -140,16 +140,18 @@ def _node_slopes(v, ds, out):
 
 @kernel
 def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, rayleigh_beta, kd, ki, drag,
-              u, w, du, dw, ddu, ddw, v0, vt0, max_newton, newton_tol, accel_ref, v_out, vt_out, a_out, cx, cv):
+              u, w, du, dw, ddu, ddw, v0, vt0, max_newton, newton_tol, accel_ref, v_out, vt_out, a_out, cx, cv,
+              top):
     """One macro step of ``BeamTendon.advance``, compiled: Newmark (trapezoidal) substeps, Newton on the
     implicit drag with the banded Newton matrix, and the tangent of the end state in the top force.
 
     A substep's Newton iteration ends when its update is below ``newton_tol`` times the larger of
     the largest acceleration and ``accel_ref`` [m/s2] (g: near a static state the accelerations
     vanish and a purely relative test would ask for updates below rounding).
-    Writes the end state and the step compliance (cx = d(Lx, v_N)/d(fx, fy), cv its rate). Returns
-    (substeps whose Newton ended above newton_tol, their largest last relative update, info), info
-    being 0, or the 1-based row where the Newton matrix lost positive definiteness.
+    Writes the end state, the step compliance (cx = d(Lx, v_N)/d(fx, fy), cv its rate) and the top's
+    state top = (Lx, v_N, dLx/dt, dv_N/dt). Returns (substeps whose Newton ended above newton_tol,
+    their largest last relative update, info), info being 0, -1 where the end state is not finite,
+    or the 1-based row where the Newton matrix lost positive definiteness.
     """
     BW = 2
     N = v0.size
@@ -273,6 +275,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     a_out[:] = a
     # top height Lx = l - 1/2 sum g^2 ds and its rate, differentiated along the tangent
     dLx0 = dLx1 = dLxt0 = dLxt1 = 0.0
+    g2 = ggd = 0.0
     for j in range(N):
         prev, prevt = (v[j - 1], vt[j - 1]) if j > 0 else (0.0, 0.0)
         g = (v[j] - prev) / ds
@@ -281,6 +284,8 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
         gs1 = (sv[j, 1] - (sv[j - 1, 1] if j > 0 else 0.0)) / ds
         gst0 = (svt[j, 0] - (svt[j - 1, 0] if j > 0 else 0.0)) / ds
         gst1 = (svt[j, 1] - (svt[j - 1, 1] if j > 0 else 0.0)) / ds
+        g2 += g * g
+        ggd += g * gd
         dLx0 += g * gs0
         dLx1 += g * gs1
         dLxt0 += gd * gs0 + g * gst0
@@ -289,6 +294,12 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     cx[1, 0], cx[1, 1] = sv[N - 1, 0], sv[N - 1, 1]
     cv[0, 0], cv[0, 1] = -dLxt0 * ds, -dLxt1 * ds
     cv[1, 0], cv[1, 1] = svt[N - 1, 0], svt[N - 1, 1]
+    # top height Lx = l - 1/2 sum g^2 ds (the caller adds l) and its rate
+    top[0], top[1] = -0.5 * g2 * ds, v[N - 1]
+    top[2], top[3] = -ggd * ds, vt[N - 1]
+    for i in range(N):
+        if not (math.isfinite(v[i]) and math.isfinite(vt[i])):
+            return unconverged, worst, -(i + 1)
     return unconverged, worst, 0
 
 
@@ -327,6 +338,8 @@ class BeamTendon:
         self.newton_tol = 1e-10  # change of the accelerations, relative to max(|a|, g), that ends the Newton loop
         self.newton_fail_tol = 1e-6  # a last relative update above it fails the step (ConvergenceError)
         self.newton_unconverged = 0  # substeps that ended above newton_tol, since the start
+        self._top = None             # (Lx, v_N, dLx/dt, dv_N/dt) after a step, from the kernel,
+        self._top_v = None           # valid while self.v is the array it was computed with
         self._kd, self._ki = morison_constants(props.outer_diameter, props.water_density, props.CD, props.CM)
 
     # ------------------------------------------------------------------ matrices
@@ -375,11 +388,15 @@ class BeamTendon:
     @property
     def top_position(self) -> np.ndarray:
         """(Lx, v(Lx)) [m]: height and surge of the top."""
+        if self._top is not None and self._top_v is self.v:
+            return self._top[:2].copy()
         return np.array([self.props.length - self.setdown, self.v[-1]])
 
     @property
     def top_velocity(self) -> np.ndarray:
         """(d Lx/dt, v_t(Lx)) [m/s]."""
+        if self._top is not None and self._top_v is self.v:
+            return self._top[2:].copy()
         g, gd = self.slopes(), self.slopes(self.v_t)
         return np.array([-float(g @ gd) * self.ds, self.v_t[-1]])
 
@@ -432,7 +449,8 @@ class BeamTendon:
 
     def get_state(self) -> dict:
         return {"t": self.t, "v": self.v.copy(), "v_t": self.v_t.copy(), "v_tt": self.v_tt.copy(),
-                "top_force": self.top_force.copy()}
+                "top_force": self.top_force.copy(),
+                "top": self._top if self._top is not None and self._top_v is self.v else None}
 
     def restore(self, state: dict):
         self.t = float(state["t"])
@@ -440,6 +458,8 @@ class BeamTendon:
         self.v_t = np.array(state["v_t"], dtype=float)
         self.v_tt = np.array(state["v_tt"], dtype=float)
         self.top_force = np.array(state["top_force"], dtype=float)
+        self._top = state.get("top")
+        self._top_v = self.v
 
     # ------------------------------------------------------------------ dynamics
     def _fluid(self, kin, tau, v_t, slope):
@@ -449,9 +469,13 @@ class BeamTendon:
         return f * self.load_length, dfdv * self.load_length
 
     def check_tension(self, top_tension: float):
-        te = self.effective_tension(top_tension)
-        j = int(np.argmin(te))
-        if te[j] < 0.0:
+        # Te = T_top + q (l - s) is linear in s: its least value is at an end segment
+        q = self.props.net_buoyancy
+        j = self.N - 1 if q >= 0.0 else 0
+        te_min = top_tension + q * (self.props.length - self.s_mid[j])
+        if te_min < 0.0:
+            te = self.effective_tension(top_tension)
+            j = int(np.argmin(te))
             raise ModelAssumptionError(
                 f"tendon slack: effective tension {te[j]:.4g} N < 0 (top tension {top_tension:.4g} N)",
                 time=self.t, where=f"height {self.s_mid[j]:.1f} m above the anchor")
@@ -474,26 +498,27 @@ class BeamTendon:
         ddu = zero if kin.ddu is None else f(kin.ddu)
         ddw = zero if kin.ddw is None else f(kin.ddw)
         v, vt, a = np.empty(N), np.empty(N), np.empty(N)
-        cx, cv = np.empty((2, 2)), np.empty((2, 2))
+        cx, cv, top = np.empty((2, 2)), np.empty((2, 2)), np.empty(4)
         bad, worst, info = beam_step(self._K_unit, self._K_fixed, self.mass, self.load_length, self.ds, fx, fy,
                                      float(dt_macro), n_sub, p.rayleigh_beta, self._kd, self._ki, p.CD != 0.0,
                                      f(kin.u), f(kin.w), f(kin.du), f(kin.dw), ddu, ddw, self.v, self.v_t,
-                                     self.max_newton, self.newton_tol, p.g, v, vt, a, cx, cv)
+                                     self.max_newton, self.newton_tol, p.g, v, vt, a, cx, cv, top)
         t1 = self.t + dt_macro
-        if info:
+        if info > 0:
             raise ModelAssumptionError("tendon Newton matrix not positive definite (compressive effective "
                                        "tension or negative mass)", time=t1,
                                        where=f"node at height {self.s[info - 1]:.1f} m")
-        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(vt))):
-            bad_node = int(np.flatnonzero(~np.isfinite(v) | ~np.isfinite(vt))[0])
+        if info < 0:
             raise ModelAssumptionError("tendon state is no longer finite", time=t1,
-                                       where=f"node at height {self.s[bad_node]:.1f} m")
+                                       where=f"node at height {self.s[-info - 1]:.1f} m")
         if bad and worst > self.newton_fail_tol:
             raise ConvergenceError(f"Newton iteration of the tendon's drag did not converge in {self.max_newton} "
                                    f"passes (last relative update {worst:.3g} > newton_fail_tol "
                                    f"{self.newton_fail_tol:g}) in {bad} of {n_sub} substeps", time=t1, where="tendon")
         self.newton_unconverged += bad
         self.v, self.v_t, self.v_tt = v, vt, a
+        top[0] += p.length
+        self._top, self._top_v = top, v
         self.t = t1
         self.top_force = np.array([fx, fy])
         return StepCompliance(position=cx, velocity=cv)

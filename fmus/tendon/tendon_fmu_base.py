@@ -25,6 +25,9 @@ from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, s
 
 _COMPLIANCE = (("dx_dfx", 0, 0, "m/N"), ("dx_dfy", 0, 1, "m/N"), ("dy_dfx", 1, 0, "m/N"), ("dy_dfy", 1, 1, "m/N"))
 _COMPLIANCE_V = (("dvx_dfx", 0, 0), ("dvx_dfy", 0, 1), ("dvy_dfx", 1, 0), ("dvy_dfy", 1, 1))
+# the interface outputs, published together as one array: the top's state, its tension, the compliance
+_IFACE = (["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "top_tension"] + [n for n, *_ in _COMPLIANCE]
+          + [n for n, *_ in _COMPLIANCE_V])
 
 
 class TendonFmuBase(TlpSlave):
@@ -54,6 +57,8 @@ class TendonFmuBase(TlpSlave):
                                         ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
                                         ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
             self.array("node", field, attr, C.input, unit, what, np.zeros(n))
+        self._iface = np.zeros(len(_IFACE))
+        self._iface[0] = 470.0
         for name, unit, what in (("hinge_x", "m", "Height of the tendon top above the sea floor"),
                                  ("hinge_y", "m", "Surge of the tendon top"),
                                  ("hinge_vx", "m/s", "Vertical velocity of the tendon top"),
@@ -64,12 +69,16 @@ class TendonFmuBase(TlpSlave):
                                  ("probe_y", "m", "Surge of the tendon at probe_height"),
                                  ("kinetic_energy", "J", "Kinetic energy of the lateral motion"),
                                  ("strain_energy", "J", "Strain energy of the lateral motion")):
-            self.scalar(name, C.output, 0.0, unit, what)
-        self.hinge_x = 470.0
+            if name in _IFACE:
+                self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit, what)
+            else:
+                self.scalar(name, C.output, 0.0, unit, what)
         for name, i, j, unit in _COMPLIANCE:
-            self.scalar(name, C.output, 0.0, unit, f"Step compliance d hinge_{'xy'[i]} / d hinge_f{'xy'[j]}")
+            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
+                             f"Step compliance d hinge_{'xy'[i]} / d hinge_f{'xy'[j]}")
         for name, i, j in _COMPLIANCE_V:
-            self.scalar(name, C.output, 0.0, "m/(N.s)", f"Step compliance d hinge_v{'xy'[i]} / d hinge_f{'xy'[j]}")
+            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), "m/(N.s)",
+                             f"Step compliance d hinge_v{'xy'[i]} / d hinge_f{'xy'[j]}")
         self.array("node", "y", "_node_y", C.output, "m", "Lateral displacement", np.zeros(n))
         self.array("node", "x", "_node_x", C.output, "m", "Height above the sea floor",
                    470.0 * np.arange(1, n + 1) / n)
@@ -89,23 +98,16 @@ class TendonFmuBase(TlpSlave):
 
     # ------------------------------------------------------------- outputs, computed when read
     def _declare_groups(self):
-        self.lazy_outputs(self._publish_top, ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "top_tension"]
-                          + [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V])
+        self.lazy_outputs(self._publish_top, ["_iface"])
         self.lazy_outputs(self._publish_loads, ["bottom_tension", "setdown", "probe_y", "kinetic_energy",
                                                 "strain_energy"])
         self.lazy_outputs(self._publish_nodes, ["_node_y", "_node_x"])
 
     def _publish_top(self):
         m = self.model
-        self.hinge_x, self.hinge_y = map(float, m.top_position)
-        self.hinge_vx, self.hinge_vy = map(float, m.top_velocity)
-        self.top_tension = float(m.top_force[0])
         c = self._compliance
-        if c is not None:
-            for name, i, j, _ in _COMPLIANCE:
-                setattr(self, name, float(c.position[i, j]))
-            for name, i, j in _COMPLIANCE_V:
-                setattr(self, name, float(c.velocity[i, j]))
+        comp = np.zeros(8) if c is None else np.concatenate([c.position.ravel(), c.velocity.ravel()])
+        self._iface = np.concatenate([m.top_position, m.top_velocity, [float(m.top_force[0])], comp])
 
     def _publish_loads(self):
         m = self.model

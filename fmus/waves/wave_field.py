@@ -160,6 +160,7 @@ class WaveField:
         # cosh(kx)/sinh(kd) = [e^{k(x-d)} + e^{-k(x+d)}] / [1 - e^{-2kd}]: no overflow in deep water
         self._inv = 1.0 / -np.expm1(-2.0 * self.k * self.depth)
         self._shallow = self.k * self.depth <= 40.0
+        self._e2d = np.where(self._shallow, np.exp(-2.0 * self.k * self.depth), 0.0)
         self._mode = STRETCHING_MODES.index(self.stretching)
 
     @classmethod
@@ -232,8 +233,8 @@ class WaveField:
     def kinematics_into(self, x, y, t, u, w, du, dw):
         """``kinematics`` at stations given as contiguous float arrays of one size (x, y [m], t [s]),
         written into u, w, du, dw: the allocation-free path of the FMU adapters."""
-        kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self.depth,
-                          self._mode, self.ramp_time, x, y, t, u, w, du, dw)
+        kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self._e2d,
+                          self.depth, self._mode, self.ramp_time, x, y, t, u, w, du, dw)
 
 
 _WHEELER, _NONE, _VERTICAL = (STRETCHING_MODES.index(m) for m in ("wheeler", "none", "vertical"))
@@ -241,63 +242,69 @@ _SAME = 1e-14   # relative difference of two spacings that a recurrence treats a
 
 
 @kernel
-def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, ramp_time, x, y, t, u, w, du, dw):
+def kinematics_kernel(k, omega, amp, phase, inv, shallow, e2d, depth, mode, ramp_time, x, y, t, u, w, du, dw):
     """Airy kinematics of the components at stations (x, y, t), with the ramp of ``ramp_time`` [s].
 
-    cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d) are written as [e^{k(x-d)} +- e^{-k(x+d)}] / [1 - e^{-2kd}]
-    (no overflow in deep water; the second exponential is left out where k d > 40). Two
-    recurrences save the transcendental functions that dominate the cost: along stations with
-    the same instant and equally spaced y, the phases rotate by k dy; along equally spaced
-    (stretched) heights rising from one station to the next, the exponentials are multiplied by
-    e^{+-k dx}. Spacings count as equal to a relative 1e-14; where a spacing is new, the station
-    takes the direct formula (and the next station at the same spacing the recurrence), and so
-    does a station after a dry one. So a run of equally spaced stations gives the same bits
-    whatever stations come before it in the call: a body evaluating its own stations gets the
-    waves FMU's values exactly. An exponential below 1e-300
-    is taken as 0 where it is computed (a deep component at depth; what it leaves out at the
-    stations above is below 1e-19 of its amplitude, and no product goes subnormal).
+    cosh(k x)/sinh(k d) and sinh(k x)/sinh(k d) are written as [e1 +- e2] / [1 - e^{-2kd}] with
+    e1 = e^{k(x-d)} and e2 = e^{-k(x+d)} = e^{-2kd} / e1 (no overflow in deep water; e2 is left out
+    where k d > 40, and e1 below 1e-300 is taken as 0: what that leaves out at the stations above
+    is below 1e-19 of the component's amplitude, and no product goes subnormal).
+
+    Two recurrences save the transcendental functions that dominate the cost, along a run of
+    stations at one instant: where the y spacing to the next station repeats the one from the
+    previous station, the phases rotate by k dy; where a (stretched) height spacing repeats the
+    previous one, rising, the exponentials are multiplied by e^{+-k dx}. Spacings count as equal
+    to a relative 1e-14. The first station of a run takes the formulas; so a run of stations gives
+    the same bits whatever stations come before it in the call, and a body evaluating its own
+    stations gets the waves FMU's values exactly.
     """
     N = k.size
+    ns = x.size
     c, s = np.empty(N), np.empty(N)
     cr, sr = np.empty(N), np.empty(N)
     ca, sa, ca2, sa2 = np.empty(N), np.empty(N), np.empty(N), np.empty(N)
     e1, e2 = np.empty(N), np.empty(N)
     r1, r2 = np.empty(N), np.empty(N)
     have_phase = False
-    dy_ref = 0.0
     have_rot = False
+    dy_ref = 0.0
     have_depth = False
-    dx_ref = 0.0
+    have_dx = False
     have_ratio = False
+    dx_ref = 0.0
     yp = tp = xp = 0.0
     eta0 = 0.0
     ri = 1.0
     dri = 0.0
-    for i in range(x.size):
+    for i in range(ns):
         # ---- phases at (y_i, t_i), and what depends on them alone
         new_phase = True
-        if have_phase and t[i] == tp and y[i] == yp:
+        same_t = have_phase and t[i] == tp
+        dy = y[i] - yp
+        if same_t and y[i] == yp:
             new_phase = False
-        elif have_phase and t[i] == tp and have_rot and abs((y[i] - yp) - dy_ref) <= _SAME * abs(dy_ref):
+        elif same_t and have_rot and abs(dy - dy_ref) <= _SAME * abs(dy_ref):
             for n in range(N):
                 cn = c[n] * cr[n] - s[n] * sr[n]
                 s[n] = s[n] * cr[n] + c[n] * sr[n]
                 c[n] = cn
+        elif (same_t and i + 1 < ns and t[i + 1] == t[i]
+              and abs((y[i + 1] - y[i]) - dy) <= _SAME * abs(dy)):
+            # a run of equal spacings starts at the previous station: rotate from it
+            dy_ref = dy
+            for n in range(N):
+                cr[n] = math.cos(k[n] * dy)
+                sr[n] = math.sin(k[n] * dy)
+                cn = c[n] * cr[n] - s[n] * sr[n]
+                s[n] = s[n] * cr[n] + c[n] * sr[n]
+                c[n] = cn
+            have_rot = True
         else:
-            # the phases from the formula; where the instant is the same, the rotation to this y
-            # is kept for a next station at the same spacing (so that a station's result does not
-            # depend on the stations before it in the call, except through repeated spacings)
             for n in range(N):
                 th = k[n] * y[i] - omega[n] * t[i] + phase[n]
                 c[n] = math.cos(th)
                 s[n] = math.sin(th)
             have_rot = False
-            if have_phase and t[i] == tp:
-                dy_ref = y[i] - yp
-                for n in range(N):
-                    cr[n] = math.cos(k[n] * dy_ref)
-                    sr[n] = math.sin(k[n] * dy_ref)
-                have_rot = True
         if new_phase:
             ri, dri = ramp_factor(t[i], ramp_time)
             eta0 = 0.0
@@ -324,26 +331,27 @@ def kinematics_kernel(k, omega, amp, phase, inv, shallow, depth, mode, ramp_time
                 xe = min(x[i], depth)
         if not wet:
             u[i] = w[i] = du[i] = dw[i] = 0.0
-            have_depth = False
+            have_depth = have_dx = have_ratio = False
             continue
         # ---- depth factors at xe
         dx = xe - xp
-        if have_depth and have_ratio and dx > 0.0 and abs(dx - dx_ref) <= _SAME * dx_ref:
+        if have_depth and have_dx and dx > 0.0 and abs(dx - dx_ref) <= _SAME * dx_ref:
+            if not have_ratio:
+                for n in range(N):
+                    r1[n] = math.exp(k[n] * dx_ref)
+                    r2[n] = 1.0 / r1[n]
+                have_ratio = True
             for n in range(N):
                 e1[n] *= r1[n]
                 e2[n] *= r2[n]
         else:
             have_ratio = False
-            if have_depth and dx > 0.0:
-                for n in range(N):
-                    r1[n] = math.exp(k[n] * dx)
-                    r2[n] = 1.0 / r1[n]
-                dx_ref = dx
-                have_ratio = True
+            have_dx = have_depth
+            dx_ref = dx
             for n in range(N):
                 v1 = math.exp(k[n] * (xe - depth))
                 e1[n] = v1 if v1 > 1e-300 else 0.0
-                e2[n] = math.exp(-k[n] * xe - k[n] * depth) if shallow[n] else 0.0
+                e2[n] = e2d[n] / v1 if shallow[n] else 0.0
         have_depth = True
         xp = xe
         su = sw = sdu = sdw = 0.0
