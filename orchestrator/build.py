@@ -1,9 +1,12 @@
 """Build every FMU of the project with pythonfmu into one folder.
 
 Each FMU bundles the whole ``fmus`` package (pure Python, a few hundred
-kilobytes), so any set of our FMUs can share one process: whichever FMU is
-loaded first provides ``fmus`` to the others, and since they were built from
-the same sources (``build-info.json`` records their hash) it is the same code.
+kilobytes) under a name of its own, ``tlp_fmus_<hash>`` with the first 12
+hex digits of the sources' SHA-256 (``package_name``), its imports rewritten
+to it. So an FMU runs the code packed inside it, never a ``fmus`` that the
+importer happens to have imported (our own orchestrator has the checkout's),
+and FMUs of two source versions can share one process; FMUs of one build
+share one copy. ``build-info.json`` records the hash and the sizes.
 """
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import json
 import os
 import re
 import shutil
+import sys
 import tempfile
 import zipfile
 from dataclasses import asdict, dataclass
@@ -77,10 +81,35 @@ def source_hash() -> str:
     return h.hexdigest()
 
 
-def _copy_package(dest: Path) -> Path:
-    target = dest / "fmus"
+PACKAGE_PREFIX = "tlp_fmus_"
+_IMPORT = re.compile(r"^(\s*)(from|import) fmus(\.|\s|$)", re.MULTILINE)
+
+
+def package_name(digest: str | None = None) -> str:
+    """The name of the physics package inside the FMUs built from these sources."""
+    return PACKAGE_PREFIX + (digest or source_hash())[:12]
+
+
+def _copy_package(dest: Path, name: str) -> Path:
+    """The ``fmus`` package copied to ``dest/name``, every import of ``fmus`` rewritten to ``name``."""
+    target = dest / name
     shutil.copytree(FMUS_DIR, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    for f in target.rglob("*.py"):
+        text = f.read_text()
+        new = _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)} {name}{m.group(3)}", text)
+        if new != text:
+            f.write_text(new)
     return target
+
+
+def fmu_package(fmu: Path | str) -> str | None:
+    """The physics package name inside a built FMU (None for an FMU not made by this project)."""
+    with zipfile.ZipFile(fmu) as z:
+        for n in z.namelist():
+            parts = n.split("/")
+            if len(parts) > 2 and parts[0] == "resources" and parts[1].startswith(PACKAGE_PREFIX):
+                return parts[1]
+    return None
 
 
 _ORDER = {"parameter": 0, "calculatedParameter": 1, "input": 2, "output": 3, "local": 4}
@@ -146,23 +175,40 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
         raise ValueError(f"build config {config}: tendon_nodes must be >= 2 and hull_strips >= 1")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    built = {}
+    digest = source_hash()
     with tempfile.TemporaryDirectory(prefix="tlp_build_") as tmp:
-        pkg = _copy_package(Path(tmp))
-        doc_root = FMUS_DIR.parent / "docs" / "fmus"
-        for spec in available_specs():
-            if only and spec.name not in only:
-                continue
-            path = FmuBuilder.build_FMU(
-                FMUS_DIR / spec.script, dest=out / f"{spec.model_identifier}.fmu",
-                project_files=[pkg], newargs=spec.init_args(config), **_FMU_OPTIONS)
-            intro = doc_root / spec.name / "intro.html"
-            add_documentation(Path(path), intro.read_text() if intro.is_file() else "")
-            built[spec.name] = Path(path)
-            log(f"built {spec.name:8s} -> {path}")
-    info = {"config": asdict(config), "source_sha256": source_hash(),
+        pkg = _copy_package(Path(tmp), package_name(digest))
+        sys.path.insert(0, tmp)     # pythonfmu imports the adapter, which imports the renamed package
+        try:
+            built = _build_each(pkg, out, config, only, log, FmuBuilder)
+        finally:
+            sys.path.remove(tmp)
+            # what pythonfmu imported from the temporary folder must not serve a later load of an FMU
+            # in this process (an FMU imports its adapter and package from its own resources)
+            for name, mod in list(sys.modules.items()):
+                f = getattr(mod, "__file__", None) or ""
+                if f.startswith(tmp) or any(name == Path(sp.script).stem for sp in FMU_SPECS):
+                    del sys.modules[name]
+    info = {"config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
     (out / "build-info.json").write_text(json.dumps(info, indent=2))
+    return built
+
+
+def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:
+    built = {}
+    doc_root = FMUS_DIR.parent / "docs" / "fmus"
+    for spec in available_specs():
+        if only and spec.name not in only:
+            continue
+        # the adapter script from the renamed copy: it imports the FMU's own package
+        path = FmuBuilder.build_FMU(
+            pkg / spec.script, dest=out / f"{spec.model_identifier}.fmu",
+            project_files=[pkg], newargs=spec.init_args(config), **_FMU_OPTIONS)
+        intro = doc_root / spec.name / "intro.html"
+        add_documentation(Path(path), intro.read_text() if intro.is_file() else "")
+        built[spec.name] = Path(path)
+        log(f"built {spec.name:8s} -> {path}")
     return built
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from orchestrator import build as _build
@@ -256,5 +257,20 @@ def main(argv=None) -> int:
         return 130
 
 
+def entry():
+    """The ``tlp-cosim`` command: ``main``, then an exit that skips the teardown of native libraries.
+
+    Every result file is closed by the time ``main`` returns. What is left is the interpreter's
+    finalisation, which also runs the static destructors of the FMUs' native libraries (pythonfmu's
+    C++ wrapper around this very interpreter) and of LLVM (numba): on this machine that teardown
+    has aborted the process after a complete run ("corrupted double-linked list", exit 134),
+    intermittently. A command line tool has nothing to gain from it (docs/fmi-notes.md).
+    """
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -11,7 +11,7 @@ from orchestrator import build as _build
 from orchestrator.master import COLUMNS, CoSimulation, RunResult, write_run_json
 from orchestrator.recorder import CsvRecorder, Progress
 
-__all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths"]
+__all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError"]
 
 _FILES = {"waves": "TlpWaves.fmu", "hull": "TlpHull.fmu", "beam": "TlpTendonBeam.fmu", "spring": "TlpTendonSpring.fmu"}
 
@@ -38,6 +38,32 @@ def fmu_paths(fmu_dir: Path, tendon_model: str) -> dict:
         if not p.is_file():
             raise FileNotFoundError(f"{k} FMU not found: {p} (build it with 'tlp-cosim build --out {d}')")
     return paths
+
+
+class FmuMismatchError(ValueError):
+    """FMUs given with --fmu-dir that were built for other sizes or from other sources."""
+
+
+def check_fmus(paths: dict, sc) -> None:
+    """Refuse FMUs built for other node or strip counts than the scenario's, or from other sources
+    than this checkout (their physics package carries the sources' hash): one line each."""
+    from fmpy import read_model_description
+    want = {"tendon": ("node", sc["build"]["tendon_nodes"], "build.tendon_nodes"),
+            "hull": ("strip", sc["build"]["hull_strips"], "build.hull_strips")}
+    for kind, path in paths.items():
+        pkg = _build.fmu_package(path)
+        if pkg is not None and pkg != _build.package_name():
+            raise FmuMismatchError(f"{path} was built from other sources ({pkg}) than this checkout "
+                                   f"({_build.package_name()}): rebuild with 'tlp-cosim build --out {Path(path).parent}'")
+        if kind in want:
+            prefix, n, key = want[kind]
+            names = {v.name for v in read_model_description(str(path)).modelVariables}
+            have = sum(1 for nm in names if nm.startswith(f"{prefix}[") and nm.endswith(".u"))
+            if have != n:
+                raise FmuMismatchError(f"{path} has {have} {prefix}s but the scenario has {key} = {n}: "
+                                       f"rebuild with 'tlp-cosim build --tendon-nodes "
+                                       f"{sc['build']['tendon_nodes']} --hull-strips {sc['build']['hull_strips']} "
+                                       f"--out {Path(path).parent}'")
 
 
 def default_out_dir(sc, solver: str) -> Path:
@@ -96,5 +122,12 @@ def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress
     if solver != "cosim":
         raise ValueError(f"unknown solver {solver!r}: choose 'cosim' or 'monolithic'")
     cfg = _build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"])
-    d = Path(fmu_dir) if fmu_dir is not None else ensure_fmus(cfg, build_base, log=log)
-    return CoSimulation(sc, fmu_paths(d, sc["tendon"]["model"]), out, progress=progress).run()
+    if fmu_dir is not None:
+        d = Path(fmu_dir)
+        if not d.is_dir():
+            raise FileNotFoundError(f"--fmu-dir {d}: no such folder")
+        paths = fmu_paths(d, sc["tendon"]["model"])
+        check_fmus(paths, sc)
+    else:
+        paths = fmu_paths(ensure_fmus(cfg, build_base, log=log), sc["tendon"]["model"])
+    return CoSimulation(sc, paths, out, progress=progress).run()

@@ -1,0 +1,85 @@
+"""An FMU runs the physics packed inside it, and the master refuses FMUs of other sizes or sources.
+
+The FMUs carry the physics as a package named after the sources' hash (tlp_fmus_<hash>), imported
+from their own resources. Sabotaging the checkout's imported ``fmus`` package, which the
+orchestrator itself has loaded, must leave an FMU run unchanged, bit for bit.
+"""
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fmus.hull.pitch_dynamics
+import fmus.hull.properties
+import fmus.tendon.beam
+import fmus.waves.wave_field
+from orchestrator import build as _build
+from orchestrator import cli
+from orchestrator.runner import FmuMismatchError, fmu_paths, run_scenario
+from orchestrator.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(built_fmus):
+    return built_fmus["waves"].parent
+
+
+def _run(fmu_dir, out):
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 3.0}})
+    res = run_scenario(sc, out, fmu_dir=fmu_dir, progress=False)
+    assert res.status == "completed", res.message
+    return (out / "timeseries.csv").read_bytes()
+
+
+def test_fmus_run_their_own_physics_not_the_checkouts(fmu_dir, tmp_path, monkeypatch):
+    before = _run(fmu_dir, tmp_path / "a")
+    pkg = _build.fmu_package(fmu_dir / "TlpHull.fmu")
+    assert pkg == _build.package_name()
+    # the package that ran is the FMU's own, imported from an extracted FMU, not the checkout
+    assert pkg in sys.modules and "resources" in Path(sys.modules[pkg].__file__).parts
+
+    def sabotaged(*args, **kwargs):
+        raise AssertionError("an FMU ran the checkout's physics")
+    monkeypatch.setattr(fmus.hull.pitch_dynamics, "hull_step", sabotaged)
+    monkeypatch.setattr(fmus.tendon.beam, "beam_step", sabotaged)
+    monkeypatch.setattr(fmus.waves.wave_field, "kinematics_kernel", sabotaged)
+    # and a physics constant: the hull's pitch inertia about the hinge, a thousand times larger
+    monkeypatch.setattr(fmus.hull.properties.HullProperties, "inertia_hinge",
+                        property(lambda p: 1e3 * (p.inertia_cm + p.mass * p.cm_height**2)))
+    after = _run(fmu_dir, tmp_path / "b")
+    assert after == before
+
+
+def test_fmus_for_another_node_count_are_refused(tmp_path, capsys):
+    other = _build.build_all(tmp_path / "n20", _build.BuildConfig(tendon_nodes=20), only=["waves", "hull", "beam"],
+                             log=lambda *_: None)
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
+    with pytest.raises(FmuMismatchError, match=r"has 20 nodes but the scenario has build.tendon_nodes = 50"):
+        run_scenario(sc, None, fmu_dir=other["waves"].parent, progress=False)
+    code = cli.main(["run", "case1", "--duration", "1", "--fmu-dir", str(other["waves"].parent),
+                     "--out", str(tmp_path / "r"), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "build.tendon_nodes = 50" in err[0]
+
+
+def test_fmus_from_other_sources_are_refused(fmu_dir, tmp_path):
+    """An FMU whose physics package is of another source version (renamed here, as a build of other
+    sources would name it) is refused with the command that rebuilds it."""
+    d = tmp_path / "old"
+    d.mkdir()
+    own = _build.package_name()
+    for f in fmu_dir.glob("*.fmu"):
+        with zipfile.ZipFile(f) as zin, zipfile.ZipFile(d / f.name, "w") as zout:
+            for item in zin.infolist():
+                zout.writestr(item.filename.replace(own, "tlp_fmus_000000000000"), zin.read(item.filename))
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
+    with pytest.raises(FmuMismatchError, match="other sources .*tlp_fmus_000000000000.*rebuild with 'tlp-cosim build"):
+        run_scenario(sc, None, fmu_dir=d, progress=False)
+
+
+def test_a_missing_fmu_dir_is_refused(tmp_path):
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
+    with pytest.raises(FileNotFoundError, match="no such folder"):
+        run_scenario(sc, None, fmu_dir=tmp_path / "nowhere", progress=False)
