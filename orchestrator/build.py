@@ -136,10 +136,18 @@ table{{border-collapse:collapse;font-size:90%}}</style></head><body>
 {intro}
 <h2>What the importer needs</h2>
 <p>FMI 2.0 co-simulation, made with pythonfmu {e(md.generationTool or '')}: the FMU's code runs in a Python
-interpreter, the importer's own when the importer is a Python process (fmpy, libcosimpy). numpy and scipy
-must be importable there; the model's own Python package is inside the FMU (resources/). A non-Python
-importer needs libpython preloaded. Binaries: linux64 and win64. Every FMU of this project has module names
-of its own, so several (and several instances of one) load in one process. SI units throughout.</p>
+interpreter, the importer's own when the importer is a Python process (fmpy, libcosimpy). numpy, scipy and
+numba (0.60 or newer) must be importable there; the model's own Python package is inside the FMU
+(resources/, named after the hash of its sources), and the FMU runs that package, whatever else the
+importer has imported. A non-Python importer needs libpython preloaded. Binaries: linux64 and win64.
+Several FMUs of this project (and several instances of one) load in one process. SI units throughout.</p>
+<p>The physics' hot loops are compiled by numba on first use, a few seconds, and cached per user in
+<code>$TLP_COSIM_CACHE_DIR</code>, else <code>$XDG_CACHE_HOME/tlp-cosim</code>, else
+<code>~/.cache/tlp-cosim</code>, keyed on the sources, so later runs load them in milliseconds whatever
+folder the importer extracts the FMU to. Where that folder cannot be written the FMU compiles at every
+start and runs all the same.</p>
+<p>Call order: <code>fmi2FreeInstance</code> on every instance before the process ends (pythonfmu's
+instances hold objects of the importer's interpreter).</p>
 <p>For importers that zero the inputs before the first step (fmpy's SSP runner), set
 <code>hold_inputs_until</code> to half a step: the first step then uses the values of the initialisation.</p>
 <h2>Variables</h2>

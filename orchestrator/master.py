@@ -484,7 +484,13 @@ class CoSimulation:
                 recorder.close()
             if "shapes" in locals() and shapes:
                 shapes.close()
-            for s in self.slaves.values():
+            for name, s in self.slaves.items():
+                # of each FMU's time, what its physics took (the rest is FMI and adapter overhead)
+                if s.has("physics_wall_time") and not s._fatal:
+                    try:
+                        self.timing[f"{name}_physics"] = float(s.get(["physics_wall_time"])["physics_wall_time"])
+                    except FmuError:
+                        pass
                 s.close()
         wall = time.perf_counter() - t_wall0
         self.timing = {k: v for k, v in self.timing.items() if v is not None}

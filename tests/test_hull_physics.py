@@ -301,3 +301,26 @@ def test_bad_properties_refused():
         HullProperties(volume_factor=0.0)
     with pytest.raises(ParameterError, match="cm_height"):
         HullProperties(cm_height=60.0)
+
+
+@pytest.mark.parametrize("props,q,qd", [
+    (CASE1, (470.0, 0.5, 0.05), (0.01, 0.3, 0.2)),
+    (CASE2, (469.0, -2.0, 0.46), (-0.05, 0.1, -0.02)),
+    (HullProperties(CA_body=1.0), (471.0, 1.0, -0.1), (0.0, -0.4, 0.05)),
+])
+def test_analytic_stiffness_is_the_derivative_of_the_forces(props, q, qd):
+    """K = -dQ/dq of the kernel (hydrostatics through L_HS(X, phi), gravity, centripetal terms, Morison
+    strips with the fluid kinematics held) against central differences of Q; the difference quotient's
+    own error is O(h^2), below 1e-6 of the largest entry with these steps."""
+    hull = RigidHull(props, *q, hinge="free")
+    kin = StripKinematics(np.linspace(0.2, 0.8, 10), np.linspace(-0.1, 0.1, 10), np.linspace(0.1, 0.3, 10),
+                          np.linspace(0.0, 0.05, 10))
+    q, qd = np.array(q), np.array(qd)
+    K = hull.stiffness(q, qd, 0.7, kin)
+    fd = np.empty((3, 3))
+    for j, h in enumerate((1e-4, 1e-4, 1e-6)):
+        e = np.zeros(3)
+        e[j] = h
+        fd[:, j] = -(hull.forces(q + e, qd, 0.7, kin)[0] - hull.forces(q - e, qd, 0.7, kin)[0]) / (2 * h)
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-6 * np.max(np.abs(fd)))
+    assert np.all(K[:, 1] == 0.0)       # the kinematics are given: nothing depends on the hinge surge

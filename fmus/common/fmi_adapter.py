@@ -204,6 +204,13 @@ class TlpSlave(Fmi2Slave):
             else:
                 getattr(self, attr)[ix] = vals[pos]
 
+    # ------------------------------------------------------------- timing
+    def declare_timing(self):
+        """The output ``physics_wall_time`` [s]: wall time spent in this instance's physics (its steps
+        and its own sea), so that a master can tell it from the FMI and adapter overhead."""
+        self.scalar("physics_wall_time", Fmi2Causality.output, 0.0, "s",
+                    "Wall time spent in this instance's physics (steps and own sea) since instantiation")
+
     # ------------------------------------------------------------- input hold
     def declare_input_hold(self):
         """The ``hold_inputs_until`` parameter: steps that start before it use the inputs as they were

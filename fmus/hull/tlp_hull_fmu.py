@@ -10,6 +10,8 @@ positions (to feed the wave field's stations).
 # No "from __future__" here: pythonfmu prepends an import when it rewrites __init__ defaults.
 import pickle
 
+from time import perf_counter
+
 import numpy as np
 from pythonfmu import Fmi2Causality
 
@@ -45,6 +47,7 @@ class TlpHull(TlpSlave):
         self.n_strips = int(n_strips)
         C = Fmi2Causality
         self.declare_input_hold()
+        self.declare_timing()
         d = HullProperties()
         for name, unit, what in (("length", "m", "Hull length LH"), ("outer_diameter", "m", "Outer diameter DH"),
                                  ("inner_diameter", "m", "Inner diameter (not used by the dynamics)"),
@@ -242,12 +245,13 @@ class TlpHull(TlpSlave):
         self.hold_inputs(current_time)
         # no state copy for a failed step: the physics assigns its state only after every check passed
         try:
-            if self._own_sea is not None:
-                self.model.t = current_time
-                self._local_sea(current_time)
+            t0 = perf_counter()
             self.model.t = current_time
+            if self._own_sea is not None:
+                self._local_sea(current_time)
             self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time),
-                                   (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
+                               (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
+            self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step

@@ -14,6 +14,8 @@ value; the state stays that of the step's start.
 """
 import pickle
 
+from time import perf_counter
+
 import numpy as np
 from pythonfmu import Fmi2Causality
 
@@ -41,6 +43,7 @@ class TendonFmuBase(TlpSlave):
         self.n_nodes = int(n_nodes)
         C = Fmi2Causality
         self.declare_input_hold()
+        self.declare_timing()
         self.parameter("probe_height", 282.0, "m", "Height above the sea floor where probe_y is reported")
         self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)")
         self.parameter("local_waves", False, "", "Evaluate the sea at the nodes inside this FMU, from the waves_* "
@@ -160,12 +163,14 @@ class TendonFmuBase(TlpSlave):
         self.hold_inputs(current_time)
         # no state copy for a failed step: the physics assigns its state only after every check passed
         try:
+            t0 = perf_counter()
             if self._own_sea is not None:
                 self._local_sea(current_time)
             rates = self._history.rates(current_time, self._du, self._dw)
             kin = NodeKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None)))
             self.model.t = current_time
             self._compliance = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
+            self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step

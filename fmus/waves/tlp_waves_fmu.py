@@ -12,6 +12,8 @@ start values (the undisplaced positions it sets once as parameters would be).
 # No "from __future__" here: pythonfmu prepends an import when it rewrites the
 # __init__ defaults at build time, and a __future__ import must come first.
 
+from time import perf_counter
+
 import numpy as np
 from pythonfmu import Fmi2Causality
 
@@ -32,6 +34,7 @@ class TlpWaves(TlpSlave):
         self.n_stations = int(n_stations)
         C = Fmi2Causality
         self.declare_input_hold()
+        self.declare_timing()
         declare_sea_parameters(self)
         n = self.n_stations
         self.array("station", "x", "_x", C.input, "m", "Height above the sea floor",
@@ -71,7 +74,9 @@ class TlpWaves(TlpSlave):
     def do_step(self, current_time, step_size):
         self.hold_inputs(current_time)
         try:
+            t0 = perf_counter()
             self._update(current_time + step_size)
+            self.physics_wall_time += perf_counter() - t0
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             return self.discard(exc, f"step at t = {current_time:g} s")
         return True
