@@ -91,15 +91,63 @@ def package_name(digest: str | None = None) -> str:
 
 
 def _copy_package(dest: Path, name: str) -> Path:
-    """The ``fmus`` package copied to ``dest/name``, every import of ``fmus`` rewritten to ``name``."""
+    """The ``fmus`` package copied to ``dest/name``, every import of ``fmus`` rewritten to ``name``.
+
+    Its ``__init__`` imports every module of the package when the package is first imported: the
+    first FMU of a build to load brings the whole package into memory, so a later FMU of the same
+    build finds every module even after the first one's extraction folder was removed (an importer
+    removes it when it frees the instance)."""
     target = dest / name
     shutil.copytree(FMUS_DIR, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
-    for f in target.rglob("*.py"):
+    modules = []
+    for f in sorted(target.rglob("*.py")):
         text = f.read_text()
         new = _IMPORT.sub(lambda m: f"{m.group(1)}{m.group(2)} {name}{m.group(3)}", text)
         if new != text:
             f.write_text(new)
+        rel = f.relative_to(target).with_suffix("")
+        if rel.name != "__init__":
+            modules.append(".".join(rel.parts))
+    (target / "__init__.py").write_text(
+        f'"""The tlp-cosim physics as packed in an FMU (package {name})."""\n'
+        "import importlib as _importlib\n\n"
+        f"for _name in {modules!r}:\n"
+        "    _importlib.import_module(__name__ + '.' + _name)\n")
     return target
+
+
+def _script_name(spec, name: str) -> str:
+    """The module name of an FMU's adapter script: the script's name and the package's hash, so that
+    FMUs of two builds in one process do not share an adapter (pythonfmu imports it by name)."""
+    return f"{Path(spec.script).stem}_{name[len(PACKAGE_PREFIX):]}"
+
+
+def kernel_cache_dir(fmu: Path | str) -> Path | None:
+    """Where the compiled kernels of an FMU's physics package are cached (``fmus/common/jit.py``
+    names the folder after the hash of the package's files, computed here from the archive)."""
+    from pathlib import PurePosixPath
+
+    import numba
+
+    from fmus.common.jit import cache_root
+    pkg = fmu_package(fmu)
+    if pkg is None:
+        return None
+    h = hashlib.sha256()
+    with zipfile.ZipFile(fmu) as z:
+        prefix = f"resources/{pkg}/"
+        names = sorted(PurePosixPath(n[len(prefix):]) for n in z.namelist()
+                       if n.startswith(prefix) and n.endswith(".py"))
+        for rel in names:
+            h.update(rel.as_posix().encode())
+            h.update(z.read(prefix + rel.as_posix()))
+    return cache_root() / "numba" / f"{numba.__version__}-{h.hexdigest()[:24]}"
+
+
+def kernels_cached(fmu: Path | str) -> bool:
+    """True when this FMU's kernels have been compiled and cached on this machine before."""
+    d = kernel_cache_dir(fmu)
+    return d is not None and d.is_dir() and any(d.rglob("*.nbi"))
 
 
 def fmu_package(fmu: Path | str) -> str | None:
@@ -195,7 +243,7 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
             # in this process (an FMU imports its adapter and package from its own resources)
             for name, mod in list(sys.modules.items()):
                 f = getattr(mod, "__file__", None) or ""
-                if f.startswith(tmp) or any(name == Path(sp.script).stem for sp in FMU_SPECS):
+                if f.startswith(tmp):
                     del sys.modules[name]
     info = {"config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
@@ -209,9 +257,12 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
     for spec in available_specs():
         if only and spec.name not in only:
             continue
-        # the adapter script from the renamed copy: it imports the FMU's own package
+        # the adapter script from the renamed copy (it imports the FMU's own package), under a name
+        # of its own
+        script = pkg.parent / f"{_script_name(spec, pkg.name)}.py"
+        shutil.copy(pkg / spec.script, script)
         path = FmuBuilder.build_FMU(
-            pkg / spec.script, dest=out / f"{spec.model_identifier}.fmu",
+            script, dest=out / f"{spec.model_identifier}.fmu",
             project_files=[pkg], newargs=spec.init_args(config), **_FMU_OPTIONS)
         intro = doc_root / spec.name / "intro.html"
         add_documentation(Path(path), intro.read_text() if intro.is_file() else "")

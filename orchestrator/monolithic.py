@@ -129,12 +129,8 @@ class MonolithicTLP:
         return R, (P, Mh, dQh, dFt, Qh, qdd, hs, q)
 
     def _hull_stiffness(self, q, qd, eta, strip):
-        K = np.empty((3, 3))
-        for j, h in enumerate((1e-4, 1e-4, 1e-6)):
-            e = np.zeros(3)
-            e[j] = h
-            K[:, j] = -(self.hull.forces(q + e, qd, eta, strip)[0] - self.hull.forces(q - e, qd, eta, strip)[0]) / (2 * h)
-        return K
+        """-dQ/dq of the hull: the analytic tangent of its force kernel."""
+        return self.hull.stiffness(q, qd, eta, strip)
 
     def step(self):
         """Advance by one step dt."""

@@ -83,3 +83,31 @@ def test_a_missing_fmu_dir_is_refused(tmp_path):
     sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
     with pytest.raises(FileNotFoundError, match="no such folder"):
         run_scenario(sc, None, fmu_dir=tmp_path / "nowhere", progress=False)
+
+
+def test_the_kernel_cache_of_an_fmu_is_found_from_its_archive(fmu_dir, tmp_path, monkeypatch):
+    """The master tells a user that the first run compiles: it finds the FMUs' cache folder from the
+    archive by the rule fmus/common/jit.py names it with."""
+    _run(fmu_dir, tmp_path / "a")            # compiled (or loaded) by now
+    assert _build.kernels_cached(fmu_dir / "TlpHull.fmu")
+    monkeypatch.setenv("TLP_COSIM_CACHE_DIR", str(tmp_path / "empty"))
+    assert not _build.kernels_cached(fmu_dir / "TlpHull.fmu")
+
+
+def test_fmus_of_two_builds_and_late_loads_share_one_process(tmp_path, monkeypatch):
+    """Two builds (their packages named after two source hashes) run in one process, each with its
+    own adapter and package; and an FMU loaded after the others of its build were freed (their
+    extraction folders removed) still finds every module of its package."""
+    a = _build.build_all(tmp_path / "a", log=lambda *_: None)
+    monkeypatch.setattr(_build, "source_hash", lambda: "f" * 64)     # another version of the sources
+    b = _build.build_all(tmp_path / "b", log=lambda *_: None)
+    monkeypatch.undo()
+    assert _build.fmu_package(b["hull"]) == "tlp_fmus_ffffffffffff" != _build.fmu_package(a["hull"])
+    from orchestrator.master import CoSimulation
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
+    for d in (a, b):
+        for model in ("beam", "spring"):      # the spring FMU loads after the beam run freed its FMUs
+            res = CoSimulation(sc.with_overrides({"tendon": {"model": model}}),
+                               fmu_paths(d["waves"].parent, model), None, progress=False).run()
+            assert res.status == "completed", res.message
+    assert "tlp_fmus_ffffffffffff" in sys.modules and _build.package_name() in sys.modules

@@ -186,20 +186,16 @@ class WaveField:
         return r.reshape(t.shape), dr.reshape(t.shape)
 
     # ------------------------------------------------------------------ elevation
-    def _theta(self, y, t):
-        return self.k * y[..., None] - self.omega * t[..., None] + self.phase
-
-    def elevation(self, y, t, chunk: int = 20000):
-        """Surface elevation eta [m] above the MWL at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
+    def _elevation_points(self, y, t):
         y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
-        shape = y.shape
-        yf, tf = y.ravel(), t.ravel()
-        out = np.empty(yf.size)
-        for i in range(0, yf.size, chunk):
-            out[i:i + chunk] = np.cos(self._theta(yf[i:i + chunk], tf[i:i + chunk])) @ self.amplitude
-        if self.ramp_time > 0:
-            out *= self.ramp(tf)[0]
-        return out.reshape(shape)
+        e, de = np.empty(y.size), np.empty(y.size)
+        _elevation_array(self.k, self.omega, self.amplitude, self.phase, np.ascontiguousarray(y).ravel(),
+                         np.ascontiguousarray(t).ravel(), self.ramp_time, e, de)
+        return e.reshape(y.shape), de.reshape(y.shape)
+
+    def elevation(self, y, t):
+        """Surface elevation eta [m] above the MWL at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
+        return self._elevation_points(y, t)[0]
 
     def elevation_and_rate(self, y: float, t: float) -> tuple[float, float]:
         """(eta [m], d eta/dt [m/s]) at one position y [m] and time t [s]: ``elevation`` and
@@ -208,13 +204,7 @@ class WaveField:
 
     def elevation_rate(self, y, t):
         """d eta / dt [m/s] at positions ``y`` [m] and times ``t`` [s] (broadcast)."""
-        y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
-        th = self._theta(y.ravel(), t.ravel())
-        rate = np.sin(th) @ (self.amplitude * self.omega)
-        if self.ramp_time > 0:
-            r, dr = self.ramp(t.ravel())
-            rate = rate * r + (np.cos(th) @ self.amplitude) * dr
-        return rate.reshape(y.shape)
+        return self._elevation_points(y, t)[1]
 
     # ------------------------------------------------------------------ kinematics
     def kinematics(self, x, y, t) -> Kinematics:
@@ -383,6 +373,12 @@ def ramp_factor(t, ramp_time):
 def _ramp_array(t, ramp_time, r, dr):
     for i in range(t.size):
         r[i], dr[i] = ramp_factor(t[i], ramp_time)
+
+
+@kernel
+def _elevation_array(k, omega, amp, phase, y, t, ramp_time, e, de):
+    for i in range(y.size):
+        e[i], de[i] = elevation_kernel(k, omega, amp, phase, y[i], t[i], ramp_time)
 
 
 @kernel
