@@ -28,6 +28,10 @@ import fmus
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 DEFAULT_OUT = Path("build") / "fmus"
 
+# The layout of a build (the package and script names inside the FMUs, build-info.json): a build of
+# another layout is rebuilt even where the sources are the same.
+BUILD_FORMAT = 2
+
 # FMU options: state get/set so a master can roll back; serialisation for saving runs.
 _FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
 
@@ -116,10 +120,12 @@ def _copy_package(dest: Path, name: str) -> Path:
     return target
 
 
-def _script_name(spec, name: str) -> str:
-    """The module name of an FMU's adapter script: the script's name and the package's hash, so that
-    FMUs of two builds in one process do not share an adapter (pythonfmu imports it by name)."""
-    return f"{Path(spec.script).stem}_{name[len(PACKAGE_PREFIX):]}"
+def _script_name(spec, name: str, config: "BuildConfig") -> str:
+    """The module name of an FMU's adapter script: the script's name, the package's hash and the sizes
+    built in, so that FMUs of two builds in one process never share an adapter (pythonfmu imports it
+    by name, and the sizes are the defaults of its class)."""
+    sizes = "_".join(f"{k}{v}" for k, v in sorted(spec.init_args(config).items()))
+    return f"{Path(spec.script).stem}_{name[len(PACKAGE_PREFIX):]}_{sizes}"
 
 
 def kernel_cache_dir(fmu: Path | str) -> Path | None:
@@ -245,7 +251,7 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
                 f = getattr(mod, "__file__", None) or ""
                 if f.startswith(tmp):
                     del sys.modules[name]
-    info = {"config": asdict(config), "source_sha256": digest, "package": package_name(digest),
+    info = {"format": BUILD_FORMAT, "config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
     (out / "build-info.json").write_text(json.dumps(info, indent=2))
     return built
@@ -259,7 +265,7 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
             continue
         # the adapter script from the renamed copy (it imports the FMU's own package), under a name
         # of its own
-        script = pkg.parent / f"{_script_name(spec, pkg.name)}.py"
+        script = pkg.parent / f"{_script_name(spec, pkg.name, config)}.py"
         shutil.copy(pkg / spec.script, script)
         path = FmuBuilder.build_FMU(
             script, dest=out / f"{spec.model_identifier}.fmu",
@@ -278,6 +284,7 @@ def needs_build(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildCo
         info = json.loads((out / "build-info.json").read_text())
     except (OSError, ValueError):
         return True
-    if info.get("source_sha256") != source_hash() or info.get("config") != asdict(config):
+    if (info.get("source_sha256") != source_hash() or info.get("config") != asdict(config)
+            or info.get("format") != BUILD_FORMAT):
         return True
     return any(not (out / f"{s.model_identifier}.fmu").is_file() for s in available_specs())

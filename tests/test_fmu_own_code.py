@@ -111,3 +111,18 @@ def test_fmus_of_two_builds_and_late_loads_share_one_process(tmp_path, monkeypat
                                fmu_paths(d["waves"].parent, model), None, progress=False).run()
             assert res.status == "completed", res.message
     assert "tlp_fmus_ffffffffffff" in sys.modules and _build.package_name() in sys.modules
+
+
+def test_builds_of_two_sizes_share_one_process(fmu_dir, tmp_path):
+    """The same sources built for 50 and for 20 tendon nodes: each FMU instantiates with its own size
+    (the sizes are the defaults of the adapter's class, so the adapters must not be shared)."""
+    small = _build.build_all(tmp_path / "n20", _build.BuildConfig(tendon_nodes=20), log=lambda *_: None)
+    from orchestrator.master import CoSimulation
+    for d, n in ((fmu_dir, 50), (small["waves"].parent, 20), (fmu_dir, 50)):
+        sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0, "shape_interval": 0.5},
+                                                    "build": {"tendon_nodes": n}})
+        res = CoSimulation(sc, fmu_paths(d, "beam"), tmp_path / f"r{n}", progress=False).run()
+        assert res.status == "completed", res.message
+        shape = np.genfromtxt(tmp_path / f"r{n}" / "tendon_shape.csv", delimiter=",", names=True)
+        assert int(shape["node"].max()) == n
+        assert shape["height_m"][shape["node"] == n].min() > 469.0     # the top node is at the top
