@@ -170,6 +170,11 @@ END
 """)
         cwd = os.getcwd()
         os.chdir(tmp)
+        # MoorDyn writes its progress to the C stdout at every step: send it to a file
+        sys.stdout.flush()
+        saved_fd = os.dup(1)
+        log_fd = os.open(str(Path(tmp) / "moordyn.out"), os.O_WRONLY | os.O_CREAT)
+        os.dup2(log_fd, 1)
         try:
             sysm = moordyn.Create(str(f))
             x = [0.0, 0.0, -30.0 + stretch]
@@ -182,6 +187,9 @@ END
             theirs = duration / (time.perf_counter() - t0)
             moordyn.Close(sysm)
         finally:
+            os.dup2(saved_fd, 1)
+            os.close(saved_fd)
+            os.close(log_fd)
             os.chdir(cwd)
     print(f"\n[MoorDyn] the tendon alone, 50 segments, {duration:g} s at a 0.05 s coupling step:")
     print(f"  our beam FMU (implicit Newmark, one step per 0.05 s, through FMI): {ours:.0f} simulated s per wall s")
