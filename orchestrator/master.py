@@ -337,8 +337,10 @@ class CoSimulation:
         try:
             rep = algo.step(t, h)
         except FmuError as exc:
-            if depth < max_halvings and any("did not converge" in m for m in exc.messages):
-                rep = None      # a body's own Newton iteration: retry smaller too
+            # a body refused the step (fmi2Discard: its Newton iteration, or a state out of the
+            # model's range): retry smaller too; what persists on the smallest step is reported as is
+            if depth < max_halvings and exc.status == "DISCARD":
+                rep = None
                 diag["body_retries"] = diag.get("body_retries", 0) + 1
             else:
                 raise

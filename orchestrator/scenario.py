@@ -43,7 +43,7 @@ DEFAULTS = {
               "omega_max": 2 * math.pi, "depth": 500.0, "g": 9.81, "seed": 1, "stretching": "wheeler",
               "frequency_rule": "median", "ramp_time": 20.0},
     "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
-            "coupling": "auto", "coupling_iterations": 5, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
+            "coupling": "auto", "coupling_iterations": 15, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
             "coupling_beta": 0.5,
             "initial_offset": 0.0, "displaced_kinematics": False, "shape_interval": 0.0,
             "wave_evaluation": "local", "coupling_max_halvings": 4},
