@@ -26,7 +26,8 @@ def _cmd_run(args) -> int:
         "waves": {"Hs": args.hs, "seed": args.seed},
         "run": {"forcing": args.forcing, "duration": args.duration, "macro_step": args.dt,
                 "output_interval": args.output_interval, "coupling": args.coupling,
-                "coupling_iterations": args.iterations, "initial_offset": args.offset},
+                "coupling_iterations": args.iterations, "initial_offset": args.offset,
+                "wave_evaluation": args.wave_evaluation},
         "build": {"tendon_nodes": args.nodes, "hull_strips": args.strips},
     })
     out = args.out or default_out_dir(sc, args.solver)
@@ -165,6 +166,9 @@ def make_parser() -> argparse.ArgumentParser:
                    help="coupling scheme (auto: newton-motion-force for the beam, ijcsa for the spring)")
     r.add_argument("--iterations", type=int, help="corrector iterations of the coupling scheme")
     r.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
+    r.add_argument("--wave-evaluation", choices=("local", "fmu"),
+                   help="local (default): the hull and tendon FMUs evaluate the sea at their own stations; "
+                        "fmu: the waves FMU does, connected through FMI (the same sea, bit for bit)")
     r.add_argument("--solver", choices=("cosim", "monolithic"), default="cosim",
                    help="co-simulation of the FMUs (default) or the monolithic reference")
     r.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")

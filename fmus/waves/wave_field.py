@@ -189,8 +189,7 @@ class WaveField:
     def _elevation_points(self, y, t):
         y, t = np.broadcast_arrays(np.asarray(y, dtype=float), np.asarray(t, dtype=float))
         e, de = np.empty(y.size), np.empty(y.size)
-        _elevation_array(self.k, self.omega, self.amplitude, self.phase, np.ascontiguousarray(y).ravel(),
-                         np.ascontiguousarray(t).ravel(), self.ramp_time, e, de)
+        _elevation_array(self.k, self.omega, self.amplitude, self.phase, _flat(y), _flat(t), self.ramp_time, e, de)
         return e.reshape(y.shape), de.reshape(y.shape)
 
     def elevation(self, y, t):
@@ -215,7 +214,7 @@ class WaveField:
         """
         x, y, t = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, y, t)))
         shape = x.shape
-        xf, yf, tf = (np.ascontiguousarray(a).ravel() for a in (x, y, t))
+        xf, yf, tf = (_flat(a) for a in (x, y, t))
         out = [np.empty(xf.size) for _ in range(4)]
         self.kinematics_into(xf, yf, tf, *out)
         return Kinematics(*(o.reshape(shape) for o in out))
@@ -225,6 +224,12 @@ class WaveField:
         written into u, w, du, dw: the allocation-free path of the FMU adapters."""
         kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self._e2d,
                           self.depth, self._mode, self.ramp_time, x, y, t, u, w, du, dw)
+
+
+def _flat(a) -> np.ndarray:
+    """A contiguous, writable float copy of ``a``, flattened (broadcast views are read-only, which
+    numba warns about)."""
+    return np.array(a, dtype=float).ravel()
 
 
 _WHEELER, _NONE, _VERTICAL = (STRETCHING_MODES.index(m) for m in ("wheeler", "none", "vertical"))
