@@ -3,7 +3,8 @@ the same run, where the time goes, the compile time on first use, peak memory, a
 against MoorDyn.
 
 Run:  python benchmarks/bench_cosim.py [--duration 3600] [--cases case1,case2,spring,nodes100]
-                                       [--three-hours] [--moordyn] [--compile] [--skip-monolithic]
+                                       [--three-hours] [--moordyn] [--compile] [--fmi-overhead]
+                                       [--skip-monolithic]
 
 - Each case is a ``tlp-cosim run`` of 1 hour of sea (``--duration``) with the FMUs built beforehand
   and the compiled kernels cached (the compile time is measured apart, ``--compile``): Case 1
@@ -17,6 +18,8 @@ Run:  python benchmarks/bench_cosim.py [--duration 3600] [--cases case1,case2,sp
 - ``--moordyn``: the tendon alone, 50 segments, 600 s: our beam FMU through FMI (top force held per
   0.05 s step, calm water) against MoorDyn v2 (``pip install moordyn``) with the top point moved
   along a path of the same period, at the largest internal step its explicit integrator takes.
+- ``--fmi-overhead``: one FMI call of each kind of a macro step against the same Python call on the
+  adapter: what pythonfmu's C++ wrapper and ctypes cost per call.
 - ``--compile``: the first run after a change of the sources (an empty kernel cache) against the
   next, each a 1 s run in a child process: their difference is the compile time.
 """
@@ -198,6 +201,42 @@ END
     print(f"  ratio ours / MoorDyn = {ours / theirs:.1f}")
 
 
+def bench_fmi_overhead(n=4000):
+    """What one FMI call costs over the same Python call on the adapter: pythonfmu's C++ wrapper (the
+    GIL, the conversion of the value lists) and the ctypes call, for the calls of a macro step."""
+    from orchestrator.slave import Slave
+    import fmus.hull.tlp_hull_fmu as hull_adapter
+    d = ensure_fmus(BuildConfig(), ROOT / "build", log=lambda *_: None)
+    s = Slave(d / "TlpHull.fmu", "hull")
+    s.initialize(0.0, {}, inputs={"hinge_x_end": 470.0})
+    names = ["reaction_fx", "reaction_fy"] + [f"df{a}_d{b}" for a in "xy" for b in ("x", "y", "vx", "vy")]
+    port = s.port(names)
+    inp = s.port(["hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end"], write=True)
+    py = hull_adapter.TlpHull(instance_name="direct", resources=".")
+    py.hinge_x_end = 470.0
+    py.enter_initialization_mode()
+    py.exit_initialization_mode()
+    vrs = [i for i, v in py.vars.items() if v.name in names]
+    vin = [i for i, v in py.vars.items() if v.name in ("hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end")]
+
+    def per_call(f):
+        f()
+        t0 = time.perf_counter()
+        for _ in range(n):
+            f()
+        return (time.perf_counter() - t0) / n * 1e6
+
+    st_fmi, st_py = s.get_state(), py._get_fmu_state()
+    rows = [("getReal of the 10 interface outputs", per_call(port.read), per_call(lambda: py.get_real(vrs))),
+            ("setReal of the 4 end-state inputs", per_call(lambda: inp.write([470.0, 0.0, 0.0, 0.0])),
+             per_call(lambda: py.set_real(vin, [470.0, 0.0, 0.0, 0.0]))),
+            ("setFMUstate", per_call(lambda: s.set_state(st_fmi)), per_call(lambda: py._set_fmu_state(st_py)))]
+    print("\n[FMI overhead] the hull FMU, one call through FMI (RealPort) against the adapter's Python method:")
+    for what, fmi, direct in rows:
+        print(f"  {what:38s} {fmi:6.2f} us through FMI, {direct:6.2f} us in Python: {fmi - direct:5.2f} us of FMI")
+    s.close()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=3600.0)
@@ -206,12 +245,15 @@ def main():
     ap.add_argument("--three-hours", action="store_true")
     ap.add_argument("--moordyn", action="store_true")
     ap.add_argument("--compile", action="store_true")
+    ap.add_argument("--fmi-overhead", action="store_true")
     ap.add_argument("--moordyn-dt", type=float, default=0.001, help="MoorDyn's internal step dtM [s]")
     ap.add_argument("--moordyn-duration", type=float, default=600.0)
     a = ap.parse_args()
     print(f"python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, {os.cpu_count()} cores")
     if a.compile:
         bench_compile()
+    if a.fmi_overhead:
+        bench_fmi_overhead()
     with tempfile.TemporaryDirectory() as tmp:
         for name in a.cases.split(","):
             if name:

@@ -68,7 +68,7 @@ HINGE_MODES = ("free", "fixed", "prescribed")
 _FREE, _FIXED, _PRESCRIBED = 0, 1, 2
 
 # layout of the parameter vector the kernels take (kernel_parameters)
-_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA = range(12)
+_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH = range(14)
 
 
 def kernel_parameters(p: HullProperties) -> np.ndarray:
@@ -76,7 +76,7 @@ def kernel_parameters(p: HullProperties) -> np.ndarray:
     kd, ki = morison_constants(p)
     return np.array([p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
                      p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
-                     kd, ki, p.CA_body * p.water_density * p.section_area, p.hht_alpha])
+                     kd, ki, p.CA_body * p.water_density * p.section_area, p.hht_alpha, p.length, p.max_pitch])
 
 
 class SeaAtHull:
@@ -227,6 +227,39 @@ def _solve3m(A, b, x):
 
 
 @kernel
+def _submerged_in_range(hp, L, phi):
+    """``check_submergence_length`` without the message: pitch within max_pitch, bottom wet, top dry."""
+    reach = hp[_RAD] * abs(math.tan(phi))
+    return abs(phi) <= hp[_MAXPITCH] and L - reach > 0.0 and L + reach < hp[_LENGTH]
+
+
+@kernel
+def _dot(a, b):
+    """a . b for short vectors (numba's ``@`` calls BLAS, whose overhead dwarfs a 3- or 4-term sum)."""
+    acc = 0.0
+    for i in range(a.size):
+        acc += a[i] * b[i]
+    return acc
+
+
+@kernel
+def _matmul(A, B):
+    """A @ B for small matrices (or B a vector), by loops."""
+    if B.ndim == 1:
+        out = np.zeros(A.shape[0])
+        for i in range(A.shape[0]):
+            for k in range(A.shape[1]):
+                out[i] += A[i, k] * B[k]
+        return out
+    out2 = np.zeros((A.shape[0], B.shape[1]))
+    for i in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            for j in range(B.shape[1]):
+                out2[i, j] += A[i, k] * B[k, j]
+    return out2
+
+
+@kernel
 def _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt):
     h = 0.5 * tau * tau
     for i in range(u.size):
@@ -274,8 +307,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     a = np.zeros(3)
     if mode == _PRESCRIBED:
         _hermite(0.0, dt_macro, hb)
-        a[0] = path[0] @ hb[2]
-        a[1] = path[1] @ hb[2]
+        a[0] = _dot(path[0], hb[2])
+        a[1] = _dot(path[1], hb[2])
         a[2] = (Q0[2] - (Mm[2, 0] * a[0] + Mm[2, 1] * a[1])) / Mm[2, 2]
     elif mode == _FREE:
         _solve3v(Mm, Q0 + Qh, a)
@@ -290,7 +323,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     dimpulse = np.zeros((2, 4))
     dq, dqd, dqa = np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((3, 4))
     if mode == _PRESCRIBED:
-        react0 = Mm @ a - Q0
+        react0 = _matmul(Mm, a) - Q0
         impulse[0] = 0.5 * dt * react0[0]
         impulse[1] = 0.5 * dt * react0[1]
         # at the start the hinge position and velocity are given, but its acceleration on the cubic
@@ -300,7 +333,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         for j in range(4):
             sphia[j] = -(Mm[2, 0] * dqa[0, j] + Mm[2, 1] * dqa[1, j]) / Mm[2, 2]
             dqa[2, j] = sphia[j]
-        mq = Mm @ dqa
+        mq = _matmul(Mm, dqa)
         for j in range(4):
             dimpulse[0, j] = 0.5 * dt * mq[0, j]
             dimpulse[1, j] = 0.5 * dt * mq[1, j]
@@ -320,9 +353,9 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         if mode == _PRESCRIBED:
             _hermite(tau / dt_macro, dt_macro, hb)
             for i in range(2):
-                xh[i] = path[i] @ hb[0]
-                vh[i] = path[i] @ hb[1]
-                ah[i] = path[i] @ hb[2]
+                xh[i] = _dot(path[i], hb[0])
+                vh[i] = _dot(path[i], hb[1])
+                ah[i] = _dot(path[i], hb[2])
         converged = False
         rel = 0.0
         for _ in range(max_newton):
@@ -334,7 +367,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
                     q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
             L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
             hull_mass(hp, q1, L1, M1)
-            ma1 = M1 @ a1
+            ma1 = _matmul(M1, a1)
             for i in range(3):
                 R[i] = ma1[i] - (1 + alpha) * (Q1[i] + Qh[i]) + alpha * Qn[i]
                 for j in range(3):
@@ -373,7 +406,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         if mode == _FREE:
             sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
             sph = sp + dt * (1 - gamma) * sa
-            rhs = B - (1 + alpha) * (K @ sqh + Cn @ sph) + alpha * (K @ sq + Cn @ sp)
+            rhs = B - (1 + alpha) * (_matmul(K, sqh) + _matmul(Cn, sph)) + alpha * (_matmul(K, sq) + _matmul(Cn, sp))
             _solve3m(J, rhs, sa)
             sq = sqh + beta * dt * dt * sa
             sp = sph + gamma * dt * sa
@@ -402,11 +435,11 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
             sphid = sphdh + gamma * dt * sphia
             for j in range(4):
                 dq[2, j], dqd[2, j], dqa[2, j] = sphi[j], sphid[j], sphia[j]
-            react = M1 @ a1 - Q1
+            react = _matmul(M1, a1) - Q1
             wgt = 0.5 * dt if k == n_sub - 1 else dt
             impulse[0] += wgt * react[0]
             impulse[1] += wgt * react[1]
-            dreact = M1 @ dqa + K @ dq + Cn @ dqd
+            dreact = _matmul(M1, dqa) + _matmul(K, dq) + _matmul(Cn, dqd)
             for j in range(4):
                 dimpulse[0, j] += wgt * dreact[0, j]
                 dimpulse[1, j] += wgt * dreact[1, j]
@@ -425,7 +458,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         end_eval[6 + i] = Qf[i]
     if mode == _FIXED:
         # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
-        Rh = M_end @ a - Q1
+        Rh = _matmul(M_end, a) - Q1
         reaction[0], reaction[1] = -Rh[0], -Rh[1]
     elif mode == _PRESCRIBED:
         # reaction on the hull R = M a - Q; the force on the tendon is -R, averaged over the step
@@ -451,7 +484,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     for i in range(3):
         if not (math.isfinite(q[i]) and math.isfinite(qd[i])):
             finite = False
-    return unconverged, worst, L0, finite
+    in_range = _submerged_in_range(hp, L0, q0[2]) and _submerged_in_range(hp, L_end, q[2])
+    return unconverged, worst, L0, finite, in_range
 
 
 # ---------------------------------------------------------------------- the hull
@@ -570,10 +604,11 @@ class RigidHull:
         sq, sp = np.zeros((2, 2)), np.zeros((2, 2))
         end_eval, M_end = np.empty(9), np.empty((3, 3))
         sx, sy = np.empty(p.n_strips), np.empty(p.n_strips)
-        bad, worst, L0, finite = hull_step(self._mode, self._hp, self.q, self.qd, float(dt_macro), n_sub, f, sea.eta,
-                                           sea.eta_rate, *sea.arrays(), ends, self.max_newton, self.newton_tol,
-                                           q, qd, a, reaction, impedance, sq, sp, end_eval, M_end, sx, sy)
-        check_submergence_length(p, L0, self.q[2], self.t)
+        bad, worst, L0, finite, in_range = hull_step(
+            self._mode, self._hp, self.q, self.qd, float(dt_macro), n_sub, f, sea.eta, sea.eta_rate, *sea.arrays(),
+            ends, self.max_newton, self.newton_tol, q, qd, a, reaction, impedance, sq, sp, end_eval, M_end, sx, sy)
+        if not in_range:            # the message of whichever check fails, the start first
+            check_submergence_length(p, L0, self.q[2], self.t)
         t1 = self.t + dt_macro
         if not finite:
             raise ModelAssumptionError("hull state is no longer finite", time=t1, where="hull")
@@ -581,7 +616,8 @@ class RigidHull:
             raise ConvergenceError(f"Newton iteration of the hull's pitch did not converge in {self.max_newton} "
                                    f"passes (last relative update {worst:.3g} > newton_fail_tol "
                                    f"{self.newton_fail_tol:g}) in {bad} of {n_sub} substeps", time=t1, where="hull")
-        check_submergence_length(p, end_eval[0], q[2], t1)
+        if not in_range:
+            check_submergence_length(p, end_eval[0], q[2], t1)
         self.newton_unconverged += bad
         self.newton_worst = max(self.newton_worst, worst)
         self.q, self.qd, self.qdd = q, qd, a
