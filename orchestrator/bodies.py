@@ -3,8 +3,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from orchestrator.coupling import Body, MotionBody
 from orchestrator.slave import Slave
 

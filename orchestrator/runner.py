@@ -132,5 +132,5 @@ def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress
         paths = fmu_paths(ensure_fmus(cfg, build_base, log=log), sc["tendon"]["model"])
     if not _build.kernels_cached(paths["hull"]):
         log("compiling the physics kernels of these FMUs (numba; once per version of the sources, about "
-            "15 s; cached in " + str(_build.kernel_cache_dir(paths["hull"]).parent) + ")")
+            "20 s; cached in " + str(_build.kernel_cache_dir(paths["hull"]).parent) + ")")
     return CoSimulation(sc, paths, out, progress=progress).run()

@@ -37,6 +37,8 @@ class TendonFmuBase(TlpSlave):
 
     author = "tlp-cosim developers"
     version = "0.1.0"
+    # whether the model takes wave loads (the massless spring does not: its own sea is never evaluated)
+    loaded_by_waves = True
 
     def __init__(self, n_nodes: int = 50, **kwargs):
         super().__init__(**kwargs)
@@ -130,7 +132,8 @@ class TendonFmuBase(TlpSlave):
         self.model.check_tension(self.hinge_fx)
         self._compliance = None
         self.outputs_changed()
-        self._own_sea = make_wave_field(sea_values(self, "waves_")) if self.local_waves else None
+        self._own_sea = (make_wave_field(sea_values(self, "waves_"))
+                         if self.local_waves and self.loaded_by_waves else None)
         if self._own_sea is not None:
             self._sea_x0 = np.array(self.model.node_heights(), dtype=float)
             self._sea_y0 = np.zeros(self.n_nodes)

@@ -9,6 +9,7 @@ class TlpTendonSpring(TendonFmuBase):
     description = ("TLP tendon as a massless straight spring from the anchor to the hull hinge (the model "
                    "Adrezin & Benaroya 1999 argue against): no mass, no wave load; inextensible unless EA > 0. "
                    "Same interface as TlpTendonBeam.")
+    loaded_by_waves = False
 
     def __init__(self, n_nodes: int = 50, **kwargs):
         super().__init__(n_nodes=n_nodes, **kwargs)
