@@ -62,6 +62,7 @@ class TlpSlave(Fmi2Slave):
         self._plans: dict[tuple, list] = {}
         # lazy outputs: attribute -> the function that computes its group, and the stale groups
         self._group_of: dict[str, object] = {}
+        self._all_groups: frozenset = frozenset()
         self._stale: set = set()
 
     # ------------------------------------------------------------- declarations
@@ -135,10 +136,11 @@ class TlpSlave(Fmi2Slave):
         for a in attrs:
             self._group_of[a] = fn
         self._stale.add(fn)
+        self._all_groups = frozenset(self._group_of.values())
 
     def outputs_changed(self):
         """The model's state changed (a step, a restored state): every lazy group is stale."""
-        self._stale = set(self._group_of.values())
+        self._stale = set(self._all_groups)
 
     def _refresh(self, groups=None):
         if getattr(self, "model", None) is None or not self._stale:

@@ -338,6 +338,8 @@ class BeamTendon:
         self.newton_tol = 1e-10  # change of the accelerations, relative to max(|a|, g), that ends the Newton loop
         self.newton_fail_tol = 1e-6  # a last relative update above it fails the step (ConvergenceError)
         self.newton_unconverged = 0  # substeps that ended above newton_tol, since the start
+        q = props.net_buoyancy
+        self._te_min_offset = q * (props.length - self.s_mid[N - 1 if q >= 0.0 else 0])  # least Te - T_top [N]
         self._top = None             # (Lx, v_N, dLx/dt, dv_N/dt) after a step, from the kernel,
         self._top_v = None           # valid while self.v is the array it was computed with
         self._kd, self._ki = morison_constants(props.outer_diameter, props.water_density, props.CD, props.CM)
@@ -391,6 +393,13 @@ class BeamTendon:
         if self._top is not None and self._top_v is self.v:
             return self._top[:2].copy()
         return np.array([self.props.length - self.setdown, self.v[-1]])
+
+    def top_state(self) -> np.ndarray:
+        """(Lx, v(Lx), d Lx/dt, v_t(Lx)) [m, m, m/s, m/s]: the top's position and velocity in one array
+        (the kernel's own after a step, not a copy: do not write into it)."""
+        if self._top is not None and self._top_v is self.v:
+            return self._top
+        return np.concatenate([self.top_position, self.top_velocity])
 
     @property
     def top_velocity(self) -> np.ndarray:
@@ -470,10 +479,7 @@ class BeamTendon:
 
     def check_tension(self, top_tension: float):
         # Te = T_top + q (l - s) is linear in s: its least value is at an end segment
-        q = self.props.net_buoyancy
-        j = self.N - 1 if q >= 0.0 else 0
-        te_min = top_tension + q * (self.props.length - self.s_mid[j])
-        if te_min < 0.0:
+        if top_tension + self._te_min_offset < 0.0:
             te = self.effective_tension(top_tension)
             j = int(np.argmin(te))
             raise ModelAssumptionError(

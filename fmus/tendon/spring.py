@@ -75,6 +75,10 @@ class SpringTendon:
     def top_velocity(self) -> np.ndarray:
         return self.velocity.copy()
 
+    def top_state(self) -> np.ndarray:
+        """(x, y, vx, vy) of the top [m, m, m/s, m/s] in one array."""
+        return np.concatenate([self.position, self.velocity])
+
     @property
     def setdown(self) -> float:
         return self.length - self.position[0]

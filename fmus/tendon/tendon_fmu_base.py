@@ -111,8 +111,13 @@ class TendonFmuBase(TlpSlave):
     def _publish_top(self):
         m = self.model
         c = self._compliance
-        comp = np.zeros(8) if c is None else np.concatenate([c.position.ravel(), c.velocity.ravel()])
-        self._iface = np.concatenate([m.top_position, m.top_velocity, [float(m.top_force[0])], comp])
+        out = np.zeros(len(_IFACE))
+        out[0:4] = m.top_state()
+        out[4] = m.top_force[0]
+        if c is not None:
+            out[5:9] = c.position.ravel()
+            out[9:13] = c.velocity.ravel()
+        self._iface = out
 
     def _publish_loads(self):
         m = self.model
@@ -146,8 +151,10 @@ class TendonFmuBase(TlpSlave):
         else:
             x, y = self._sea_x0, self._sea_y0
         c = self._sea_cache
-        # a coupling iteration steps again from the same instant and state: the same sea
-        if c is None or c[0] != t or not (np.array_equal(c[1], x) and np.array_equal(c[2], y)):
+        # a coupling iteration steps again from the same instant and state: the same sea (with the
+        # stations fixed, the same instant is enough)
+        if c is None or c[0] != t or (self.waves_displaced and not (np.array_equal(c[1], x)
+                                                                    and np.array_equal(c[2], y))):
             out = c[3] if c is not None else tuple(np.empty(self.n_nodes) for _ in range(4))
             x, y = np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float)
             self._own_sea.kinematics_into(x, y, np.full(self.n_nodes, float(t)), *out)
