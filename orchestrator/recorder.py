@@ -55,9 +55,18 @@ class Progress:
         self._last = now
         wall = now - self.t0
         rate = t / wall if wall > 0 else 0.0
-        eta = (self.duration - t) / rate if rate > 0 else float("inf")
+        # the ETA from the pace since the first report: the first steps may include one-off costs
+        # (compiling the kernels on first use) that would make it hours
+        ref = getattr(self, "_ref", None)
+        if ref is None:
+            self._ref = (t, now)
+            pace = 0.0
+        else:
+            pace = (t - ref[0]) / (now - ref[1]) if now > ref[1] and t > ref[0] else rate
+        eta = (self.duration - t) / pace if pace > 0 else float("inf")
+        eta_text = f"{eta:6.0f} s" if eta != float("inf") else "     ? s"
         msg = (f"[{self.label}] t = {t:8.1f} / {self.duration:.1f} s  {100 * t / self.duration:5.1f} %  "
-               f"{rate:7.1f} sim-s/s  ETA {eta:6.0f} s")
+               f"{rate:7.1f} sim-s/s  ETA {eta_text}")
         self.stream.write(("\r" + msg) if self._tty else (msg + "\n"))
         self.stream.flush()
 
