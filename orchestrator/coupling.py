@@ -12,15 +12,16 @@ FMU-backed bodies (``orchestrator.bodies``) and in-process fakes (tests).
 Algorithms (``ALGORITHMS``, chosen by name):
 
 - ``ijcsa`` (default): interface-Jacobian force/force coupling with rollback
-  (Sicklinger et al. 2014; COUPLING.md): predict with the last force, form
+  (Sicklinger et al. 2014; docs/coupling.md): predict with the last force, form
   the joint residual ``g = (v_A - v_B) + beta (x_A - x_B) / H`` and its
   Jacobian from the compliances, correct the force, roll back and step
   again; ``iterations`` > 1 repeats it as a Newton iteration. Stable for
   any mass ratio.
 
-The explicit motion/force exchanges of COUPLING.md ("hull receives
-motion", "hull receives force") need bodies that take a motion instead of
-a force; they live in ``orchestrator.explicit``.
+``explicit-hull-motion`` is the motion/force exchange without correction,
+kept to show where its loop gain exceeds one (docs/coupling.md, "The
+explicit schemes"); the exchange the other way ("hull receives force")
+needs a tendon that takes a prescribed motion, not built yet.
 """
 from __future__ import annotations
 
@@ -203,7 +204,7 @@ class MotionForceNewton(CouplingAlgorithm):
     impedance is an approximate Newton matrix: a heavy hull needs 2 to 4). The joint's motion
     matches by construction (the hull follows the tendon); what is left is
     a force residual |R - lam|. With ``iterations = 0`` it is the explicit
-    exchange "hull receives motion, tendon receives force" of COUPLING.md
+    exchange "hull receives motion, tendon receives force" (docs/coupling.md)
     (zero-order hold of the last force), kept to show where it fails.
     Body ``a`` is the motion body (hull), ``b`` the force body (tendon).
     """

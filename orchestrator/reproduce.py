@@ -1,5 +1,5 @@
 """``tlp-cosim reproduce``: run the paper's study, analyse it, draw its figures, and write a report that
-sets our numbers beside the paper's claims (MODEL.md section 7).
+sets our numbers beside the paper's claims (docs/reproduction.md lists them and how each is judged).
 
 Every number in the report comes from the runs just made, the modal
 analysis and the static equilibria; nothing is typed in but the paper's
@@ -30,7 +30,7 @@ from orchestrator.study import load_study, run_study
 
 __all__ = ["reproduce", "PAPER", "JUDGE", "analyse_run", "pm_band"]
 
-# What the paper reports (MODEL.md section 7)
+# What the paper reports (docs/reproduction.md, "How a claim is judged")
 PAPER = {"case1_surge_hz": 0.44, "case1_pitch_hz": 0.83, "case2_response_hz": 0.06,
          "tendon_282m_peaks_hz": [0.12, 0.17, 0.22]}
 # How close counts as agreement

@@ -139,7 +139,8 @@ def test_explicit_exchange_goes_unstable_where_the_corrected_one_does_not():
 
 
 def test_force_force_ijcsa_scalar_reduced_mass_update():
-    """COUPLING.md: for two free masses the corrected force is d lam = (v_A - v_B) / (H/m_A + H/m_B)."""
+    """For two free masses each body's velocity compliance is H/m, so one interface-Jacobian
+    correction is d lam = (v_A - v_B) / (H/m_A + H/m_B)."""
 
     class FreeMass(Body):
         def __init__(self, m, v, sign):

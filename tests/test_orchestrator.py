@@ -166,9 +166,9 @@ def test_mass_sweep_stays_bounded_and_close_to_reference(M, fmu_dir, tmp_path):
 def test_explicit_hull_receives_motion_fails_where_its_loop_gain_exceeds_one(M, H, stable, fmu_dir, tmp_path):
     """The explicit exchange "hull receives motion, tendon receives force" holds the hull's reaction for
     a step. Its loop gain is the hull's step impedance times the tendon top's step compliance. For a
-    heavy hull (COUPLING.md) the impedance is its inertia, M / H^2, against a compliance ~ H / sqrt(T m):
+    heavy hull (docs/coupling.md) the impedance is its inertia, M / H^2, against a compliance ~ H / sqrt(T m):
     the gain grows as H shrinks and the scheme diverges at every step. For the light hull the impedance
-    is the pitch-buoyancy stiffness seen at the hinge (4.6 MN/m here), which COUPLING.md's point-mass
+    is the pitch-buoyancy stiffness seen at the hinge (4.6 MN/m here), which the point-mass
     picture leaves out: gain 1.6 at H = 0.05 s, below one at 0.01 s, where it holds."""
     ov = sweep_overrides(M)
     sc = load_scenario("case1").with_overrides({**ov, "run": {"duration": 10.0, "macro_step": H,

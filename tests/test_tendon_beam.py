@@ -192,7 +192,8 @@ def test_step_compliance_is_the_derivative_of_the_step():
 
 
 def test_compliance_tends_to_impedance_estimate():
-    """Over a short step the top moves like the end of a string: dv/df ~ 1/sqrt(T m) (COUPLING.md)."""
+    """Over a short step the top moves like the end of a taut string, which radiates a wave: its
+    impedance is sqrt(T m), so dv/df ~ 1/sqrt(T m) (docs/coupling.md, "The loop gain of an explicit exchange")."""
     T = 5.3303e7
     b = BeamTendon(TendonProperties(CD=0.0, n_segments=400, max_substep=0.0005))
     c = b.advance(0.05, (T, 0.0))

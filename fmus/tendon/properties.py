@@ -1,4 +1,4 @@
-"""Tendon properties (paper, Table 1) with the derived values of MODEL.md section 2."""
+"""Tendon properties (paper, Table 1) and the values derived from them (section areas, EI, masses, net buoyancy)."""
 from __future__ import annotations
 
 import math
