@@ -19,7 +19,8 @@ from fmus.common.morison import morison_constants as _morison_constants, morison
 from fmus.hull.properties import HullProperties
 from fmus.tendon.interface import NodeKinematics
 
-__all__ = ["StripKinematics", "strip_stations", "column_loads", "column_loads_kernel", "morison_constants"]
+__all__ = ["StripKinematics", "strip_stations", "strip_positions", "strip_centres", "column_loads",
+           "column_loads_kernel", "morison_constants"]
 
 
 class StripKinematics(NodeKinematics):
@@ -33,11 +34,23 @@ def strip_stations(n: int, submerged_length: float):
     return (np.arange(n) + 0.5) * dz, dz
 
 
+@kernel
+def strip_centres(X, Y, phi, submerged_length, sx, sy):
+    """Heights above the sea floor and horizontal positions [m] of the strip centres into sx, sy."""
+    n = sx.size
+    dz = max(submerged_length, 0.0) / n
+    c, s = math.cos(phi), math.sin(phi)
+    for i in range(n):
+        zeta = (i + 0.5) * dz
+        sx[i] = X + zeta * c
+        sy[i] = Y + zeta * s
+
+
 def strip_positions(q, n: int, submerged_length: float):
     """Heights above the sea floor and horizontal positions [m] of the strip centres."""
-    zeta, _ = strip_stations(n, submerged_length)
-    X, Y, phi = q
-    return X + zeta * math.cos(phi), Y + zeta * math.sin(phi)
+    sx, sy = np.empty(n), np.empty(n)
+    strip_centres(float(q[0]), float(q[1]), float(q[2]), float(submerged_length), sx, sy)
+    return sx, sy
 
 
 @kernel

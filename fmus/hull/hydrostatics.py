@@ -26,7 +26,8 @@ from fmus.common.checks import ModelAssumptionError
 from fmus.common.jit import kernel
 from fmus.hull.properties import HullProperties
 
-__all__ = ["Hydrostatics", "hydrostatics", "buoyancy", "check_submergence", "check_submergence_length"]
+__all__ = ["Hydrostatics", "hydrostatics", "buoyancy", "check_submergence", "check_submergence_length",
+           "submergence_code"]
 
 
 @dataclass(frozen=True)
@@ -90,18 +91,35 @@ def check_submergence(p: HullProperties, hs: Hydrostatics, phi: float, time: flo
     check_submergence_length(p, hs.submerged_length, phi, time)
 
 
+@kernel
+def submergence_code(radius, length, max_pitch, submerged_length, phi):
+    """0 where the hull is in the model's range; 1 for |pitch| above max_pitch, 2 for the bottom out of
+    the water, 3 for the top under it (``check_submergence_length`` gives the message)."""
+    reach = radius * abs(math.tan(phi))
+    if not abs(phi) <= max_pitch:
+        return 1
+    if not submerged_length - reach > 0.0:
+        return 2
+    if not submerged_length + reach < length:
+        return 3
+    return 0
+
+
 def check_submergence_length(p: HullProperties, submerged_length: float, phi: float, time: float | None = None):
     """``check_submergence`` for a submerged length L_HS [m] along the axis."""
+    code = submergence_code(p.radius, p.length, p.max_pitch, float(submerged_length), float(phi))
+    if code == 0:
+        return
     reach = p.radius * abs(math.tan(phi))
     L = submerged_length
-    if abs(phi) > p.max_pitch:
+    if code == 1:
         raise ModelAssumptionError(f"hull pitch {phi:.4g} rad exceeds max_pitch = {p.max_pitch:.4g} rad",
                                    time=time, where="hull")
-    if L - reach <= 0.0:
+    if code == 2:
         raise ModelAssumptionError(
             f"hull bottom out of the water: waterline at {L - reach:.4g} m along the axis "
             f"(submerged length {L:.4g} m, pitch {phi:.4g} rad)", time=time, where="hull bottom")
-    if L + reach >= p.length:
+    if code == 3:
         raise ModelAssumptionError(
             f"hull top under water: waterline reaches {L + reach:.4g} m along the axis, "
             f"hull length {p.length:.4g} m (pitch {phi:.4g} rad)", time=time, where="hull top")

@@ -56,8 +56,9 @@ import numpy as np
 
 from fmus.common.checks import ConvergenceError, ModelAssumptionError, check_choice
 from fmus.common.jit import kernel
-from fmus.hull.column_loads import StripKinematics, column_loads_kernel, morison_constants, strip_positions
-from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics
+from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
+                                   strip_positions)
+from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics, submergence_code
 from fmus.hull.properties import HullProperties
 from fmus.tendon.interface import StepCompliance
 
@@ -227,13 +228,6 @@ def _solve3m(A, b, x):
 
 
 @kernel
-def _submerged_in_range(hp, L, phi):
-    """``check_submergence_length`` without the message: pitch within max_pitch, bottom wet, top dry."""
-    reach = hp[_RAD] * abs(math.tan(phi))
-    return abs(phi) <= hp[_MAXPITCH] and L - reach > 0.0 and L + reach < hp[_LENGTH]
-
-
-@kernel
 def _dot(a, b):
     """a . b for short vectors (numba's ``@`` calls BLAS, whose overhead dwarfs a 3- or 4-term sum)."""
     acc = 0.0
@@ -257,6 +251,27 @@ def _matmul(A, B):
             for j in range(B.shape[1]):
                 out2[i, j] += A[i, k] * B[k, j]
     return out2
+
+
+@kernel
+def _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1):
+    """Newmark's update q1 = qh + cq a1, qd1 = qdh + cv a1 (cq = beta dt^2, cv = gamma dt); with a
+    prescribed hinge its coordinates, rates and accelerations are the path's."""
+    for i in range(3):
+        q1[i] = qh[i] + cq * a1[i]
+        qd1[i] = qdh[i] + cv * a1[i]
+    if prescribed:
+        for i in range(2):
+            q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+
+
+@kernel
+def _newton_matrix(M1, K, C, alpha, cq, cv, J):
+    """J = M + (1 + alpha) (beta dt^2 K - gamma dt C): the HHT residual's derivative in the accelerations
+    (the mass matrix's own dependence on q left out)."""
+    for i in range(3):
+        for j in range(3):
+            J[i, j] = M1[i, j] + (1 + alpha) * (cq * K[i, j] - cv * C[i, j])
 
 
 @kernel
@@ -284,6 +299,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     alpha = hp[_ALPHA]
     beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
     dt = dt_macro / n_sub
+    cq, cv = beta * dt * dt, gamma * dt
+    prescribed = mode == _PRESCRIBED
     n = u.size
     ut, wt, dut, dwt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     Q0, Qf, C, K, Kf = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
@@ -359,19 +376,13 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         converged = False
         rel = 0.0
         for _ in range(max_newton):
-            for i in range(3):
-                q1[i] = qh[i] + beta * dt * dt * a1[i]
-                qd1[i] = qdh[i] + gamma * dt * a1[i]
-            if mode == _PRESCRIBED:
-                for i in range(2):
-                    q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+            _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1)
             L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
             hull_mass(hp, q1, L1, M1)
             ma1 = _matmul(M1, a1)
             for i in range(3):
                 R[i] = ma1[i] - (1 + alpha) * (Q1[i] + Qh[i]) + alpha * Qn[i]
-                for j in range(3):
-                    J[i, j] = M1[i, j] + (1 + alpha) * (beta * dt * dt * K[i, j] - gamma * dt * C[i, j])
+            _newton_matrix(M1, K, C, alpha, cq, cv, J)
             if mode == _FREE:
                 _solve3v(J, -R, da)
             else:
@@ -390,26 +401,19 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         if not converged:
             unconverged += 1
             worst = max(worst, rel)
-        for i in range(3):
-            q1[i] = qh[i] + beta * dt * dt * a1[i]
-            qd1[i] = qdh[i] + gamma * dt * a1[i]
-        if mode == _PRESCRIBED:
-            for i in range(2):
-                q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+        _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1)
         # forces and the consistent tangent at the converged state
         L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
         hull_mass(hp, q1, L1, M1)
         Cn = -C
-        for i in range(3):
-            for j in range(3):
-                J[i, j] = M1[i, j] + (1 + alpha) * (beta * dt * dt * K[i, j] - gamma * dt * C[i, j])
+        _newton_matrix(M1, K, C, alpha, cq, cv, J)
         if mode == _FREE:
             sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
             sph = sp + dt * (1 - gamma) * sa
             rhs = B - (1 + alpha) * (_matmul(K, sqh) + _matmul(Cn, sph)) + alpha * (_matmul(K, sq) + _matmul(Cn, sp))
             _solve3m(J, rhs, sa)
-            sq = sqh + beta * dt * dt * sa
-            sp = sph + gamma * dt * sa
+            sq = sqh + cq * sa
+            sp = sph + cv * sa
         elif mode == _PRESCRIBED:
             # d(hinge path)/d(end state) at tau: X depends on (x1, v1) of X, Y on those of Y
             for i in range(2):
@@ -431,8 +435,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
                 for i in range(3):
                     kq += K[2, i] * dq[i, j] + Cn[2, i] * dqd[i, j]
                 sphia[j] = (rj - (1 + alpha) * kq) / J[2, 2]
-            sphi = sphh + beta * dt * dt * sphia
-            sphid = sphdh + gamma * dt * sphia
+            sphi = sphh + cq * sphia
+            sphid = sphdh + cv * sphia
             for j in range(4):
                 dq[2, j], dqd[2, j], dqa[2, j] = sphi[j], sphid[j], sphia[j]
             react = _matmul(M1, a1) - Q1
@@ -472,19 +476,13 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         for j in range(2):
             sq_out[i, j] = sq[i, j]
             sp_out[i, j] = sp[i, j]
-    # the strip centres at the end (strip_positions)
-    ns = strip_x.size
-    dz = max(L_end, 0.0) / ns
-    c_end, s_end = math.cos(q[2]), math.sin(q[2])
-    for i in range(ns):
-        zeta = (i + 0.5) * dz
-        strip_x[i] = q[0] + zeta * c_end
-        strip_y[i] = q[1] + zeta * s_end
+    strip_centres(q[0], q[1], q[2], L_end, strip_x, strip_y)
     finite = True
     for i in range(3):
         if not (math.isfinite(q[i]) and math.isfinite(qd[i])):
             finite = False
-    in_range = _submerged_in_range(hp, L0, q0[2]) and _submerged_in_range(hp, L_end, q[2])
+    in_range = (submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L0, q0[2]) == 0
+                and submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L_end, q[2]) == 0)
     return unconverged, worst, L0, finite, in_range
 
 

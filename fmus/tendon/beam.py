@@ -72,14 +72,10 @@ def _to_band(A: np.ndarray, u: int = _BW) -> np.ndarray:
 
 
 def _band_matvec(ab: np.ndarray, x: np.ndarray, u: int = _BW) -> np.ndarray:
-    """A @ x for A in LAPACK band storage ab[u + i - j, j] = A[i, j]; x may be (n,) or (n, k)."""
-    y = ab[u][:, None] * x if x.ndim == 2 else ab[u] * x
-    for k in range(1, u + 1):
-        up, lo = ab[u - k, k:], ab[u + k, :-k]
-        if x.ndim == 2:
-            up, lo = up[:, None], lo[:, None]
-        y[:-k] += up * x[k:]
-        y[k:] += lo * x[:-k]
+    """A @ x [N] for A in LAPACK band storage ab[u + i - j, j] = A[i, j], x of shape (n,)."""
+    x = np.ascontiguousarray(x, dtype=float)
+    y = np.empty(x.size)
+    _band_mv(np.ascontiguousarray(ab), x, y, u)
     return y
 
 
