@@ -38,10 +38,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestrator.build import BuildConfig  # noqa: E402
-from orchestrator.runner import ensure_fmus, fmu_paths, run_monolithic  # noqa: E402
-from orchestrator.master import CoSimulation  # noqa: E402
-from orchestrator.scenario import load_scenario  # noqa: E402
+from orchestrator.app.build import BuildConfig  # noqa: E402
+from orchestrator.app.runner import ensure_fmus, fmu_paths, run_monolithic  # noqa: E402
+from orchestrator.engine.cosimulation import CoSimulation  # noqa: E402
+from orchestrator.app.scenario import load_scenario  # noqa: E402
 
 CASES = {
     "case1": ("case1", {}),
@@ -94,7 +94,7 @@ def bench_case(name, duration, monolithic: bool, tmp: Path):
 
 def bench_three_hours():
     code = ("import resource, time, sys; sys.path.insert(0, %r)\n"
-            "from orchestrator.runner import run_scenario\nfrom orchestrator.scenario import load_scenario\n"
+            "from orchestrator.app.runner import run_scenario\nfrom orchestrator.app.scenario import load_scenario\n"
             "import tempfile, pathlib\n"
             "sc = load_scenario('case1').with_overrides({'run': {'duration': 10800.0}})\n"
             "with tempfile.TemporaryDirectory() as d:\n"
@@ -109,7 +109,7 @@ def bench_three_hours():
 
 def bench_compile():
     code = ("import time, sys; sys.path.insert(0, %r); t0 = time.perf_counter()\n"
-            "from orchestrator.runner import run_scenario\nfrom orchestrator.scenario import load_scenario\n"
+            "from orchestrator.app.runner import run_scenario\nfrom orchestrator.app.scenario import load_scenario\n"
             "run_scenario(load_scenario('case1').with_overrides({'run': {'duration': 1.0}}), None, progress=False,"
             " log=lambda *a: None)\nprint(time.perf_counter() - t0)\n") % str(ROOT)
     ensure_fmus(BuildConfig(), ROOT / "build", log=lambda *_: None)
@@ -123,7 +123,7 @@ def bench_compile():
 
 
 def bench_moordyn(duration=600.0, H=0.05, dtM=0.001):
-    from orchestrator.slave import Slave
+    from orchestrator.engine.slave import Slave
     d = ensure_fmus(BuildConfig(), ROOT / "build", log=lambda *_: None)
     T = 5.33e7
     s = Slave(d / "TlpTendonBeam.fmu", "tendon")
@@ -204,7 +204,7 @@ END
 def bench_fmi_overhead(n=4000):
     """What one FMI call costs over the same Python call on the adapter: pythonfmu's C++ wrapper (the
     GIL, the conversion of the value lists) and the ctypes call, for the calls of a macro step."""
-    from orchestrator.slave import Slave
+    from orchestrator.engine.slave import Slave
     import fmus.hull.tlp_hull_fmu as hull_adapter
     d = ensure_fmus(BuildConfig(), ROOT / "build", log=lambda *_: None)
     s = Slave(d / "TlpHull.fmu", "hull")

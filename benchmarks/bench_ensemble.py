@@ -10,10 +10,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from orchestrator import build as _build
-from orchestrator.ensemble import expand, run_ensemble
-from orchestrator.runner import ensure_fmus
-from orchestrator.scenario import load_scenario
+from orchestrator.app import build as _build
+from orchestrator.campaigns.ensemble import expand, run_ensemble
+from orchestrator.app.runner import ensure_fmus
+from orchestrator.app.scenario import load_scenario
 
 
 def main():

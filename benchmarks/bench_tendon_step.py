@@ -19,8 +19,8 @@ from fmus.tendon.interface import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.spectra import PiersonMoskowitz
 from fmus.waves.wave_field import WaveField
-from orchestrator.build import BuildConfig, build_all
-from orchestrator.slave import Slave
+from orchestrator.app.build import BuildConfig, build_all
+from orchestrator.engine.slave import Slave
 
 H = 0.05
 T = 5.3303e7

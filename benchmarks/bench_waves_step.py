@@ -16,8 +16,8 @@ import numpy as np
 
 from fmus.waves.spectra import PiersonMoskowitz
 from fmus.waves.wave_field import WaveField
-from orchestrator.build import BuildConfig, build_all
-from orchestrator.slave import Slave
+from orchestrator.app.build import BuildConfig, build_all
+from orchestrator.engine.slave import Slave
 
 
 def median_us(fn, n=200, blocks=7):

@@ -1,6 +1,6 @@
 import pytest
 
-from orchestrator.build import BuildConfig, build_all
+from orchestrator.app.build import BuildConfig, build_all
 
 
 @pytest.fixture(scope="session")

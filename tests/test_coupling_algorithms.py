@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from orchestrator.coupling import Body, ExplicitMotionForce, Ijcsa, MotionBody, MotionForceNewton
+from orchestrator.engine.coupling import Body, ExplicitMotionForce, Ijcsa, MotionBody, MotionForceNewton
 
 M1, M2, K1, KC, K2 = 1.0, 1.0, 10.0, 100.0, 1000.0
 X0 = np.array([[1.0, 0.0, 0.0, 0.0],      # component x: x1, v1, x2, v2 at t = 0

@@ -9,10 +9,10 @@ Newton correction is exact (the impedance and compliance are exact), so the same
 import numpy as np
 import pytest
 
-from orchestrator.coupling import Ijcsa, MotionForceNewton
-from orchestrator.master import CoSimulation
-from orchestrator.runner import fmu_paths
-from orchestrator.scenario import load_scenario
+from orchestrator.engine.coupling import Ijcsa, MotionForceNewton
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.app.runner import fmu_paths
+from orchestrator.app.scenario import load_scenario
 from test_coupling_algorithms import X0, MassWithCouplingSpring, SpringMass
 
 

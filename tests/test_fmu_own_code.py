@@ -15,10 +15,10 @@ import fmus.hull.pitch_dynamics
 import fmus.hull.properties
 import fmus.tendon.beam
 import fmus.waves.wave_field
-from orchestrator import build as _build
-from orchestrator import cli
-from orchestrator.runner import FmuMismatchError, fmu_paths, run_scenario
-from orchestrator.scenario import load_scenario
+from orchestrator.app import build as _build
+from orchestrator.app import cli
+from orchestrator.app.runner import FmuMismatchError, fmu_paths, run_scenario
+from orchestrator.app.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +103,7 @@ def test_fmus_of_two_builds_and_late_loads_share_one_process(tmp_path, monkeypat
     b = _build.build_all(tmp_path / "b", log=lambda *_: None)
     monkeypatch.undo()
     assert _build.fmu_package(b["hull"]) == "tlp_fmus_ffffffffffff" != _build.fmu_package(a["hull"])
-    from orchestrator.master import CoSimulation
+    from orchestrator.engine.cosimulation import CoSimulation
     sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
     for d in (a, b):
         for model in ("beam", "spring"):      # the spring FMU loads after the beam run freed its FMUs
@@ -117,7 +117,7 @@ def test_builds_of_two_sizes_share_one_process(fmu_dir, tmp_path):
     """The same sources built for 50 and for 20 tendon nodes: each FMU instantiates with its own size
     (the sizes are the defaults of the adapter's class, so the adapters must not be shared)."""
     small = _build.build_all(tmp_path / "n20", _build.BuildConfig(tendon_nodes=20), log=lambda *_: None)
-    from orchestrator.master import CoSimulation
+    from orchestrator.engine.cosimulation import CoSimulation
     for d, n in ((fmu_dir, 50), (small["waves"].parent, 20), (fmu_dir, 50)):
         sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0, "shape_interval": 0.5},
                                                     "build": {"tendon_nodes": n}})

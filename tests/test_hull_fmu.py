@@ -9,7 +9,7 @@ from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
-from orchestrator.slave import FmuError, Slave
+from orchestrator.engine.slave import FmuError, Slave
 
 CASE2 = dict(mass=4.53e6, inertia_cm=1.71e6)
 

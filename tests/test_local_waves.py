@@ -10,9 +10,9 @@ H = 0.0625 s (a power of two) both times are exact, so nothing but the evaluatio
 import numpy as np
 import pytest
 
-from orchestrator.master import CoSimulation
-from orchestrator.runner import fmu_paths
-from orchestrator.scenario import load_scenario
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.app.runner import fmu_paths
+from orchestrator.app.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import pytest
 
 from fmus.tendon.beam import BeamTendon
 from fmus.tendon.properties import TendonProperties
-from orchestrator.cli import main
-from orchestrator.modes import natural_modes
-from orchestrator.monolithic import MonolithicTLP
-from orchestrator.response_statistics import peak_frequencies, welch_psd
-from orchestrator.scenario import load_scenario
+from orchestrator.app.cli import main
+from orchestrator.reference.modes import natural_modes
+from orchestrator.reference.monolithic import MonolithicTLP
+from orchestrator.analysis.response_statistics import peak_frequencies, welch_psd
+from orchestrator.app.scenario import load_scenario
 
 
 def test_case1_beam_modes_match_the_tendon_eigenproblem_with_the_hull_as_a_top_mass():
@@ -85,8 +85,8 @@ def test_spring_cosimulation_of_case2_converges_and_rings_at_its_modes(built_fmu
     """The heavy hull on the massless spring: `auto` picks the force/force scheme (docs/coupling.md); the
     joint converges and the free vibration's PSD peaks sit on the linearised modes within the PSD's
     resolution (the motion/force Newton left force residuals of 7e7 N here)."""
-    from orchestrator.master import CoSimulation
-    from orchestrator.runner import fmu_paths
+    from orchestrator.engine.cosimulation import CoSimulation
+    from orchestrator.app.runner import fmu_paths
     T = 300.0
     sc = load_scenario("case2").with_overrides({
         "tendon": {"model": "spring", "max_substep": 0.05}, "hull": {"max_substep": 0.05},

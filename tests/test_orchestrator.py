@@ -9,11 +9,11 @@ import sys
 import numpy as np
 import pytest
 
-from orchestrator.build import BuildConfig, build_all
-from orchestrator.master import CoSimulation
-from orchestrator.monolithic import MonolithicTLP
-from orchestrator.runner import fmu_paths, run_scenario
-from orchestrator.scenario import load_scenario
+from orchestrator.app.build import BuildConfig, build_all
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.reference.monolithic import MonolithicTLP
+from orchestrator.app.runner import fmu_paths, run_scenario
+from orchestrator.app.scenario import load_scenario
 
 
 @pytest.fixture(scope="session")
@@ -218,7 +218,7 @@ def test_failed_run_keeps_its_rows_and_says_where(fmu_dir, tmp_path):
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "orchestrator.app.cli", *args], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")

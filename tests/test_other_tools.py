@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.master import CoSimulation
-from orchestrator.runner import fmu_paths
-from orchestrator.scenario import load_scenario
-from orchestrator.ssp import export_ssp
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.app.runner import fmu_paths
+from orchestrator.app.scenario import load_scenario
+from orchestrator.export.ssp import export_ssp
 
 pytestmark = pytest.mark.xdist_group("ssp")
 H = 0.005
@@ -107,7 +107,7 @@ def test_explicit_exchange_is_within_its_known_error_of_the_default_scheme(fmu_d
 def test_every_fmu_and_two_instances_of_one_in_a_single_process(fmu_dir):
     """Module names are unique per FMU, so all load side by side; two hull instances with different
     masses give different reactions, and the same mass the same."""
-    from orchestrator.slave import Slave
+    from orchestrator.engine.slave import Slave
     paths = {k: Path(fmu_dir) / f for k, f in (("waves", "TlpWaves.fmu"), ("hull", "TlpHull.fmu"),
                                                  ("beam", "TlpTendonBeam.fmu"), ("spring", "TlpTendonSpring.fmu"))}
     slaves = {k: Slave(p, k) for k, p in paths.items()}

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.master import CoSimulation
-from orchestrator.runner import fmu_paths
-from orchestrator.scenario import load_scenario
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.app.runner import fmu_paths
+from orchestrator.app.scenario import load_scenario
 
 pytestmark = pytest.mark.slow
 REF = np.load(Path(__file__).parent / "data" / "reference_runs.npz")

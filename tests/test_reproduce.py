@@ -6,8 +6,8 @@ import re
 
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.study import load_study
+from orchestrator.app.cli import main
+from orchestrator.campaigns.study import load_study
 
 # one process runs the whole module: the quick reproduction is made once
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("reproduce")]

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.response_statistics import (peak_frequencies, response_statistics, sampling_interval,
+from orchestrator.analysis.response_statistics import (peak_frequencies, response_statistics, sampling_interval,
                                               welch_psd)
 
 

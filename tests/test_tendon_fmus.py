@@ -7,7 +7,7 @@ from fmus.tendon.beam import BeamTendon
 from fmus.tendon.interface import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.tendon.spring import SpringTendon
-from orchestrator.slave import FmuError, Slave
+from orchestrator.engine.slave import FmuError, Slave
 
 T = 5.3303e7
 

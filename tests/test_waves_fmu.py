@@ -6,7 +6,7 @@ from fmpy.validation import validate_fmu
 
 from fmus.waves.spectra import PiersonMoskowitz
 from fmus.waves.wave_field import WaveField
-from orchestrator.slave import FmuError, Slave
+from orchestrator.engine.slave import FmuError, Slave
 
 
 @pytest.fixture

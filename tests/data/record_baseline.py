@@ -33,7 +33,7 @@ VOLATILE = {"wall_time_s", "message"}
 
 
 def cli(*args):
-    return [sys.executable, "-c", "import sys; from orchestrator.cli import main; sys.exit(main(sys.argv[1:]))",
+    return [sys.executable, "-m", "orchestrator",
             *args]
 
 

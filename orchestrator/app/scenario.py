@@ -1,4 +1,4 @@
-"""Scenarios: what to run, as data. A preset (``orchestrator/presets/*.toml``) or a user's TOML file.
+"""Scenarios: what to run, as data. A preset (``orchestrator/app/presets/*.toml``) or a user's TOML file.
 
 A scenario has the sections ``[scenario]`` (name, description), ``[hull]``,
 ``[tendon]``, ``[waves]`` (parameters of the FMUs, by their FMI names),
@@ -87,13 +87,13 @@ def resolve_coupling(sc) -> str:
 
 
 def preset_names() -> list[str]:
-    return sorted(p.name[:-5] for p in resources.files("orchestrator.presets").iterdir() if p.name.endswith(".toml"))
+    return sorted(p.name[:-5] for p in resources.files("orchestrator.app.presets").iterdir() if p.name.endswith(".toml"))
 
 
 def _read(source: str) -> tuple[dict, str]:
     path = Path(source)
     if source in preset_names():
-        text = resources.files("orchestrator.presets").joinpath(f"{source}.toml").read_text()
+        text = resources.files("orchestrator.app.presets").joinpath(f"{source}.toml").read_text()
         origin = f"preset {source}"
     elif path.suffix == ".toml" or path.exists():
         if not path.is_file():
@@ -171,7 +171,7 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("run.coupling_beta", r["coupling_beta"], 0.0, 2.0)
         check_range("run.coupling_rel_tol", r["coupling_rel_tol"], 0.0, 1.0)
         check_range("run.coupling_joint_tol", r["coupling_joint_tol"], 0.0, unit="m/s")
-        from orchestrator.coupling import SCHEMES
+        from orchestrator.engine.coupling import SCHEMES
         check_choice("run.coupling", r["coupling"], SCHEMES)
         check_int("build.tendon_nodes", d["build"]["tendon_nodes"], 2, 2000)
         check_int("build.hull_strips", d["build"]["hull_strips"], 1, 1000)

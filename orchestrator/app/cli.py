@@ -5,7 +5,7 @@ import argparse
 import os
 import sys
 
-from orchestrator import build as _build
+from orchestrator.app import build as _build
 
 EXIT_FAILED_RUN = 1
 EXIT_BAD_INPUT = 2
@@ -18,8 +18,8 @@ def _cmd_build(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from orchestrator.runner import default_out_dir, run_scenario
-    from orchestrator.scenario import load_scenario
+    from orchestrator.app.runner import default_out_dir, run_scenario
+    from orchestrator.app.scenario import load_scenario
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon},
@@ -45,8 +45,8 @@ def _cmd_run(args) -> int:
 def _cmd_modes(args) -> int:
     import json
 
-    from orchestrator.modes import natural_modes
-    from orchestrator.scenario import load_scenario
+    from orchestrator.reference.modes import natural_modes
+    from orchestrator.app.scenario import load_scenario
 
     sc = load_scenario(args.scenario).with_overrides({"tendon": {"model": args.tendon},
                                                       "build": {"tendon_nodes": args.nodes}})
@@ -73,7 +73,7 @@ def _cmd_modes(args) -> int:
 def _cmd_reproduce(args) -> int:
     from pathlib import Path
 
-    from orchestrator.reproduce import reproduce
+    from orchestrator.campaigns.reproduce import reproduce
 
     out = Path(args.out or ("results/reproduce-quick" if args.quick else "results/reproduce"))
     reproduce(out, quick=args.quick, jobs=args.jobs, study=args.study,
@@ -85,8 +85,8 @@ def _cmd_reproduce(args) -> int:
 def _cmd_ensemble(args) -> int:
     from pathlib import Path
 
-    from orchestrator.ensemble import expand, parse_list, run_ensemble
-    from orchestrator.scenario import load_scenario
+    from orchestrator.campaigns.ensemble import expand, parse_list, run_ensemble
+    from orchestrator.app.scenario import load_scenario
 
     base = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon},
@@ -111,10 +111,10 @@ def _cmd_ensemble(args) -> int:
 def _cmd_export_ssp(args) -> int:
     from pathlib import Path
 
-    from orchestrator import build as _build
-    from orchestrator.runner import ensure_fmus
-    from orchestrator.scenario import load_scenario
-    from orchestrator.ssp import export_ssp
+    from orchestrator.app import build as _build
+    from orchestrator.app.runner import ensure_fmus
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.export.ssp import export_ssp
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
@@ -132,8 +132,8 @@ def _cmd_export_ssp(args) -> int:
 
 
 def make_parser() -> argparse.ArgumentParser:
-    from orchestrator.coupling import SCHEMES
-    from orchestrator.scenario import FORCING, TENDON_MODELS, preset_names
+    from orchestrator.engine.coupling import SCHEMES
+    from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
 
     p = argparse.ArgumentParser(
         prog="tlp-cosim",
@@ -188,7 +188,7 @@ def make_parser() -> argparse.ArgumentParser:
     m.set_defaults(func=_cmd_modes)
 
     rp = sub.add_parser("reproduce", help="run every scenario of the paper and write a report",
-                        description="Run the paper's study (orchestrator/studies/paper.toml), analyse it and "
+                        description="Run the paper's study (orchestrator/campaigns/studies/paper.toml), analyse it and "
                                     "write report.md / report.html with figures and the claims table.")
     rp.add_argument("--quick", action="store_true", help="short runs (about 2 minutes), for CI")
     rp.add_argument("--jobs", type=int, help="runs in parallel (default: the study's, 2)")
@@ -243,9 +243,9 @@ def main(argv=None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
-    from orchestrator.master import InterfaceError
-    from orchestrator.scenario import ScenarioError
-    from orchestrator.slave import FmuError
+    from orchestrator.engine.cosimulation import InterfaceError
+    from orchestrator.app.scenario import ScenarioError
+    from orchestrator.engine.slave import FmuError
     try:
         return args.func(args)
     except (ScenarioError, InterfaceError, FileNotFoundError, ValueError, KeyError) as exc:

@@ -8,7 +8,7 @@ module):
    kinematics) and the tendon (node kinematics), as the system
    description (``system.toml``) connects them;
 2. the coupling algorithm advances hull and tendon together, exchanging
-   the hinge force and motion (``orchestrator.coupling``);
+   the hinge force and motion (``orchestrator.engine.coupling``);
 3. the bodies' positions go back to the wave field's stations and the wave
    field steps to t_n + H;
 4. observers record and show progress.
@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.coupling import ALGORITHMS, JACOBI, MotionForceNewton, make_algorithm
-from orchestrator.recorder import CsvRecorder, Progress
-from orchestrator.scenario import resolve_coupling
-from orchestrator.slave import FmuError, Slave
+from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
+from orchestrator.engine.coupling import ALGORITHMS, JACOBI, MotionForceNewton, make_algorithm
+from orchestrator.engine.observers import CsvRecorder, Progress
+from orchestrator.app.scenario import resolve_coupling
+from orchestrator.engine.slave import FmuError, Slave
 
 __all__ = ["CoSimulation", "RunResult", "InterfaceError", "CouplingError", "COLUMNS", "write_run_json"]
 
@@ -76,7 +76,7 @@ def _count(slave: Slave, prefix: str, field_: str) -> int:
 
 
 def load_system_description() -> dict:
-    return tomllib.loads(resources.files("orchestrator").joinpath("system.toml").read_text())
+    return tomllib.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
 
 
 def versions() -> dict:

@@ -1,7 +1,7 @@
 """A study: a list of runs (a preset plus overrides, once per tendon model) defined as data, run in
 parallel processes, each into its own result folder.
 
-The paper's study is ``orchestrator/studies/paper.toml``; a user's TOML file
+The paper's study is ``orchestrator/campaigns/studies/paper.toml``; a user's TOML file
 of the same form works too. Each run is an independent co-simulation (its
 FMUs in its own process), so a failed run (the hull flooding, the tendon
 going slack) is recorded with its message and the others go on.
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from orchestrator.scenario import ScenarioError, load_scenario
+from orchestrator.app.scenario import ScenarioError, load_scenario
 
 __all__ = ["RunSpec", "Study", "load_study", "run_study", "RunRecord"]
 
@@ -61,9 +61,9 @@ class Study:
 
 def _read_study(source: str) -> tuple[dict, str]:
     path = Path(source)
-    names = sorted(p.name[:-5] for p in resources.files("orchestrator.studies").iterdir() if p.name.endswith(".toml"))
+    names = sorted(p.name[:-5] for p in resources.files("orchestrator.campaigns.studies").iterdir() if p.name.endswith(".toml"))
     if source in names:
-        return tomllib.loads(resources.files("orchestrator.studies").joinpath(f"{source}.toml").read_text()), \
+        return tomllib.loads(resources.files("orchestrator.campaigns.studies").joinpath(f"{source}.toml").read_text()), \
             f"study {source}"
     if not path.is_file():
         raise ScenarioError(f"unknown study {source!r}: give one of ({', '.join(names)}) or a .toml file")
@@ -81,7 +81,7 @@ def _merge(a: dict, b: dict) -> dict:
 
 
 def load_study(source: str = "paper", quick: bool = False) -> Study:
-    """The study ``source`` (a name under orchestrator/studies or a TOML file), its durations from
+    """The study ``source`` (a name under orchestrator/campaigns/studies or a TOML file), its durations from
     ``[default]`` or, with ``quick``, from ``[quick]``; every run's scenario resolved and checked."""
     raw, origin = _read_study(source)
     head = raw.get("study", {})
@@ -144,8 +144,8 @@ class RunRecord:
 
 def _run_one(spec_sc_data, origin, key, out_dir, fmu_dir) -> dict:
     # in a worker process: rebuild the Scenario from plain data (picklable everywhere)
-    from orchestrator.runner import run_scenario
-    from orchestrator.scenario import Scenario
+    from orchestrator.app.runner import run_scenario
+    from orchestrator.app.scenario import Scenario
     sc = Scenario(spec_sc_data, origin)
     res = run_scenario(sc, out_dir, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
     return RunRecord(key, res.status, res.message, res.end_time, res.wall_time, str(out_dir)).as_dict()
@@ -154,8 +154,8 @@ def _run_one(spec_sc_data, origin, key, out_dir, fmu_dir) -> dict:
 def run_study(study: Study, out: Path, jobs: int | None = None, fmu_dirs: dict | None = None, log=print) -> list[RunRecord]:
     """Run every run of ``study`` into ``out/runs/<key>``, ``jobs`` at a time in worker processes
     (longest first). ``fmu_dirs`` maps (tendon_nodes, hull_strips) to a folder of built FMUs."""
-    from orchestrator import build as _build
-    from orchestrator.runner import ensure_fmus
+    from orchestrator.app import build as _build
+    from orchestrator.app.runner import ensure_fmus
     out = Path(out)
     jobs = int(jobs or study.settings.get("jobs", 1))
     if jobs < 1:

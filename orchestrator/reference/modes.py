@@ -121,7 +121,7 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq):
 
 
 def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
-    from orchestrator.monolithic import MonolithicTLP
+    from orchestrator.reference.monolithic import MonolithicTLP
     calm = sc.with_overrides({"run": {"forcing": "none", "initial_offset": 0.0}, "waves": {"Hs": 0.0}})
     m = MonolithicTLP.from_scenario(calm)
     N = m.N

@@ -213,7 +213,7 @@ class Slave:
                    inputs: dict | None = None, stop_time: float | None = None):
         """setupExperiment, parameters and start inputs, then initialisation mode in and out."""
         self._call("setupExperiment", startTime=start_time, stopTime=stop_time)
-        # what was applied, for whoever writes this system for another tool (orchestrator/ssp.py)
+        # what was applied, for whoever writes this system for another tool (orchestrator/export/ssp.py)
         self.applied = {**(parameters or {}), **(inputs or {})}
         if parameters:
             self.set(parameters)

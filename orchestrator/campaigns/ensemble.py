@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.response_statistics import response_statistics
+from orchestrator.analysis.response_statistics import response_statistics
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
            "gumbel_fit", "SUMMARY_COLUMNS"]
@@ -125,8 +125,8 @@ def run_realisation(data: dict, origin: str, tag: str, out_root: str, fmu_dir: s
                     transient: float) -> dict:
     """Run one realisation into ``out_root/runs/<tag>`` (atomically) and return its summary row.
     Runs on a Dask worker; skips a realisation whose folder already exists."""
-    from orchestrator.runner import run_scenario
-    from orchestrator.scenario import Scenario
+    from orchestrator.app.runner import run_scenario
+    from orchestrator.app.scenario import Scenario
     runs = Path(out_root) / "runs"
     final = runs / tag
     done = final / "summary.json"
@@ -142,7 +142,7 @@ def run_realisation(data: dict, origin: str, tag: str, out_root: str, fmu_dir: s
     except Exception as exc:       # a bad input or an FMU that would not load: a result, not a crash
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
-        from orchestrator.master import RunResult
+        from orchestrator.engine.cosimulation import RunResult
         res = RunResult("failed", tmp, 0.0, 0.0, f"{type(exc).__name__}: {exc}", {}, {})
         row = _summarise(sc, tag, tmp, res, transient)
     (tmp / "summary.json").write_text(json.dumps(row, indent=1))
@@ -234,8 +234,8 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     realisation) and ``ensemble_statistics.csv`` (one row per sea state). Returns counts and paths."""
     from dask.distributed import Client, LocalCluster, as_completed
 
-    from orchestrator import build as _build
-    from orchestrator.runner import ensure_fmus
+    from orchestrator.app import build as _build
+    from orchestrator.app.runner import ensure_fmus
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     for stale in (out / "runs").glob(".*.partial-*"):      # left by an interrupted run: never complete

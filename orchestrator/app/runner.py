@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 
 from fmus.common.checks import ModelAssumptionError
-from orchestrator import build as _build
-from orchestrator.master import COLUMNS, CoSimulation, RunResult, write_run_json
-from orchestrator.recorder import CsvRecorder, Progress
+from orchestrator.app import build as _build
+from orchestrator.engine.cosimulation import COLUMNS, CoSimulation, RunResult, write_run_json
+from orchestrator.engine.observers import CsvRecorder, Progress
 
 __all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError"]
 
@@ -73,7 +73,7 @@ def default_out_dir(sc, solver: str) -> Path:
 
 
 def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | None = None) -> RunResult:
-    from orchestrator.monolithic import MonolithicTLP
+    from orchestrator.reference.monolithic import MonolithicTLP
     r = sc["run"]
     model = MonolithicTLP.from_scenario(sc, dt=dt)
     n = int(round(r["duration"] / model.dt))

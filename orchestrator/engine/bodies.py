@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import time
 
-from orchestrator.coupling import Body, MotionBody
-from orchestrator.slave import Slave
+from orchestrator.engine.coupling import Body, MotionBody
+from orchestrator.engine.slave import Slave
 
 __all__ = ["FmuForceBody", "FmuMotionBody"]
 

@@ -7,7 +7,7 @@ end with the step compliances ``Cx = dx/dlam`` and ``Cv = dv/dlam`` (2 x 2).
 It can save and restore its state. A coupling algorithm
 (:class:`CouplingAlgorithm`) advances both bodies over one macro step and
 returns the force it used and its diagnostics. The same contract serves
-FMU-backed bodies (``orchestrator.bodies``) and in-process fakes (tests).
+FMU-backed bodies (``orchestrator.engine.bodies``) and in-process fakes (tests).
 
 Algorithms (``ALGORITHMS``, chosen by name):
 
@@ -269,7 +269,7 @@ class ExplicitMotionForce(MotionForceNewton):
 
 ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
 # The explicit fixed-step (Jacobi) exchange of generic FMI masters: not a two-body algorithm but a way
-# of stepping the whole system, run by the master itself (orchestrator/master.py).
+# of stepping the whole system, run by the master itself (orchestrator/engine/cosimulation.py).
 JACOBI = "explicit-jacobi"
 SCHEMES = ("auto", *ALGORITHMS, JACOBI)
 

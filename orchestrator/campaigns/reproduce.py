@@ -23,10 +23,10 @@ from scipy.optimize import brentq
 from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
 from fmus.hull.properties import HullProperties
 from fmus.waves.wave_field import make_spectrum
-from orchestrator import figures
-from orchestrator.modes import natural_modes
-from orchestrator.response_statistics import peak_frequencies, response_statistics, welch_psd
-from orchestrator.study import load_study, run_study
+from orchestrator.campaigns import figures
+from orchestrator.reference.modes import natural_modes
+from orchestrator.analysis.response_statistics import peak_frequencies, response_statistics, welch_psd
+from orchestrator.campaigns.study import load_study, run_study
 
 __all__ = ["reproduce", "PAPER", "JUDGE", "analyse_run", "pm_band"]
 

@@ -28,7 +28,7 @@ import zipfile
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
-from orchestrator.coupling import JACOBI
+from orchestrator.engine.coupling import JACOBI
 
 __all__ = ["export_ssp", "NS", "parameter_values"]
 
@@ -53,8 +53,8 @@ def _q(prefix, tag):
 def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
     """Initialise the system once, as our master does, and return (values per component
     {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
-    from orchestrator.master import CoSimulation, expand_connections
-    from orchestrator.runner import fmu_paths
+    from orchestrator.engine.cosimulation import CoSimulation, expand_connections
+    from orchestrator.app.runner import fmu_paths
     sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
     cs = CoSimulation(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), None, progress=False)
     cs._open()
