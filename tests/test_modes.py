@@ -33,9 +33,9 @@ def _free_vibration_peaks(sc, T, dt=0.05):
     y, p = [], []
     for _ in range(int(round(T / dt))):
         m.step()
-        o = m.outputs()
-        y.append(o["hull_surge_m"])
-        p.append(o["hull_pitch_rad"])
+        o = m.sample()
+        y.append(o.hinge_y)
+        p.append(o.pitch)
     ps, pp = welch_psd(np.array(y), dt, T), welch_psd(np.array(p), dt, T)
     return ps, pp
 

@@ -36,7 +36,7 @@ def reference(case, Hs, duration, dt, overrides=()):
     for k in range(int(round(duration / dt))):
         m.step()
         if (k + 1) % every == 0:
-            out.append(m.outputs()["hull_surge_m"])
+            out.append(m.sample().hinge_y)
     return np.array(out)
 
 
@@ -71,8 +71,8 @@ def richardson_reference(case, Hs, duration):
         for k in range(int(round(duration / dt))):
             m.step()
             if (k + 1) % every == 0:
-                o = m.outputs()
-                y.append((o["hull_surge_m"], o["hull_pitch_rad"]))
+                o = m.sample()
+                y.append((o.hinge_y, o.pitch))
         out.append(np.array(y))
     return (4 * out[1] - out[0]) / 3
 

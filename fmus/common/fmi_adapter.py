@@ -21,20 +21,9 @@ from pythonfmu.enums import Fmi2Status
 from xml.etree.ElementTree import Element, SubElement
 
 from fmus.common.checks import ModelAssumptionError, ParameterError
+from fmus.common.units import BASE_UNITS
 
 __all__ = ["TlpSlave"]
-
-# SI base-unit exponents of the units this project uses (FMI 2.0 section 2.2.2).
-_BASE_UNITS = {
-    "m": {"m": 1}, "s": {"s": 1}, "kg": {"kg": 1}, "rad": {"rad": 1},
-    "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2}, "rad/s": {"rad": 1, "s": -1},
-    "rad/s2": {"rad": 1, "s": -2}, "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N/m": {"kg": 1, "s": -2}, "kg/m3": {"kg": 1, "m": -3}, "kg.m2": {"kg": 1, "m": 2},
-    "m2": {"m": 2}, "m3": {"m": 3}, "m4": {"m": 4}, "Pa": {"kg": 1, "m": -1, "s": -2},
-    "N.m2": {"kg": 1, "m": 3, "s": -2}, "m/N": {"kg": -1, "s": 2}, "m/(N.s)": {"kg": -1, "s": 1},
-    "kg/s": {"kg": 1, "s": -1}, "1/s": {"s": -1},
-}
-
 
 _MAX_LOG = 800
 
@@ -302,7 +291,7 @@ class TlpSlave(Fmi2Slave):
         defs = Element("UnitDefinitions")
         for unit in sorted(set(self._units.values())):
             u = SubElement(defs, "Unit", name=unit)
-            base = _BASE_UNITS.get(unit)
+            base = BASE_UNITS.get(unit)
             if base:
                 SubElement(u, "BaseUnit", {k: str(v) for k, v in base.items()})
         cosim = list(root).index(root.find("CoSimulation"))

@@ -2,14 +2,16 @@
 write the result folder (``timeseries.csv``, ``run.json``)."""
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
 from fmus.common.checks import ModelAssumptionError
 from orchestrator.app import build as _build
-from orchestrator.engine.cosimulation import COLUMNS, CoSimulation, RunResult, write_run_json
-from orchestrator.engine.observers import CsvRecorder, Progress
+from orchestrator.app.results import write_run_json
+from orchestrator.engine.cosimulation import CoSimulation
+from orchestrator.engine.observers import ProgressObserver, TimeSeriesObserver
+from orchestrator.engine.outputs import columns
+from orchestrator.engine.run_loop import RunResult, run_loop
 
 __all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError"]
 
@@ -73,54 +75,43 @@ def default_out_dir(sc, solver: str) -> Path:
 
 
 def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | None = None) -> RunResult:
-    from orchestrator.reference.monolithic import MonolithicTLP
-    r = sc["run"]
+    """The monolithic reference (``orchestrator.reference.monolithic``) through the same run loop and
+    observers as the co-simulation: the same ``timeseries.csv``."""
+    from orchestrator.reference.monolithic import MonolithicSystem, MonolithicTLP
+    r, tendon = sc["run"], sc["tendon"]
+    t0 = time.perf_counter()
     model = MonolithicTLP.from_scenario(sc, dt=dt)
+    system = MonolithicSystem(model, tendon["probe_height"])
     n = int(round(r["duration"] / model.dt))
-    every = max(1, int(round(r["output_interval"] / model.dt)))
-    rec = None
+    cols = columns(tendon["probe_height"])
+    obs = [ProgressObserver(f"{sc.name} monolithic", n * model.dt, enabled=progress)]
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-        rec = CsvRecorder(out_dir / "timeseries.csv", COLUMNS)
-    zero = {c: 0.0 for c in COLUMNS}
-
-    def row():
-        o = model.outputs()
-        cm = o["hull_surge_m"] + sc["hull"]["cm_height"] * math.sin(o["hull_pitch_rad"])
-        return {**zero, **o, "hull_cm_surge_m": cm, "setdown_m": -o["hull_heave_m"]}
-
-    t0 = time.perf_counter()
-    prog = Progress(f"{sc.name} monolithic", n * model.dt, enabled=progress)
+        obs.insert(0, TimeSeriesObserver(out_dir / "timeseries.csv", cols,
+                                         int(round(r["output_interval"] / model.dt)), tendon["length"]))
+    end = run_loop(system, n, model.dt, obs, stop_on=(ModelAssumptionError,))
     status, message = "completed", ""
-    try:
-        if rec:
-            rec.write(row())
-        for k in range(n):
-            model.step()
-            if rec and (k + 1) % every == 0:
-                rec.write(row())
-            prog.update(model.t)
-        prog.update(model.t, force=True)
-        prog.done()
-    except ModelAssumptionError as exc:
-        status, message = "failed", f"run stopped at t = {model.t:g} s: {exc}"
-    finally:
-        if rec:
-            rec.close()
-    res = RunResult(status, out_dir, model.t, time.perf_counter() - t0, message, {"dt_s": model.dt}, {})
-    if out_dir is not None:
-        write_run_json(out_dir / "run.json", sc, res, {"solver": "monolithic"})
-    return res
+    if end.error is not None:
+        status, message = "failed", f"run stopped at t = {end.time:g} s: {end.error}"
+    return RunResult(status, out_dir, end.time, time.perf_counter() - t0, message, system.diag, {}, cols,
+                     {"solver": "monolithic"})
 
 
 def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress: bool = True,
                  build_base: Path = Path("build"), log=print) -> RunResult:
     """Run ``sc`` with ``solver`` ('cosim' or 'monolithic'); write to ``out_dir`` (None: nothing written)."""
     out = Path(out_dir) if out_dir is not None else None
-    if solver == "monolithic":
-        return run_monolithic(sc, out, progress)
-    if solver != "cosim":
+    if solver not in ("cosim", "monolithic"):
         raise ValueError(f"unknown solver {solver!r}: choose 'cosim' or 'monolithic'")
+    res = run_monolithic(sc, out, progress) if solver == "monolithic" else \
+        _run_cosimulation(sc, out, fmu_dir, progress, build_base, log)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        write_run_json(out / "run.json", sc, res)
+    return res
+
+
+def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
     cfg = _build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"])
     if fmu_dir is not None:
         d = Path(fmu_dir)

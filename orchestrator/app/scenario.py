@@ -58,34 +58,6 @@ connected to the bodies as in ``system.toml``. The same sea, bit for bit (tests/
 TENDON_MODELS = ("beam", "spring")
 
 
-AUTO_SPRING_GAIN = 100.0
-
-
-def spring_loop_gain(sc) -> float:
-    """M L / (T H^2): the hull's inertial step impedance M/H times a massless link's velocity
-    compliance L/(T H), the loop gain of the motion/force Newton with the spring tendon."""
-    from fmus.hull.equilibrium import stable_equilibrium
-    h = sc["hull"]
-    eq = stable_equilibrium(HullProperties.from_mapping({k: h[k] for k in _HULL_KEYS}), sc["tendon"]["length"])
-    H = float(sc["run"]["macro_step"])
-    return h["mass"] * sc["tendon"]["length"] / (max(eq.tension, 1e-9) * H * H)
-
-
-def resolve_coupling(sc) -> str:
-    """The coupling scheme a run uses. ``auto``: the motion/force Newton, except for the massless
-    spring under a hull heavy enough that the Newton's loop gain M L / (T H^2) exceeds
-    ``AUTO_SPRING_GAIN`` (Case 2: 5.7e4; Case 1: 1.6), which gets the interface-Jacobian force/force
-    scheme (ijcsa). The hull's impedance is an approximate Newton matrix, which such a gain amplifies
-    past convergence; the force/force gap equation is dominated by the spring's own compliance, which
-    is exact. A light free hull, in turn, spins under force/force coupling (docs/coupling.md)."""
-    c = sc["run"]["coupling"]
-    if c != "auto":
-        return c
-    if sc["tendon"]["model"] == "spring" and spring_loop_gain(sc) > AUTO_SPRING_GAIN:
-        return "ijcsa"
-    return "newton-motion-force"
-
-
 def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("orchestrator.app.presets").iterdir() if p.name.endswith(".toml"))
 

@@ -1,6 +1,6 @@
-"""Observers of a run: a CSV recorder that streams rows to disk, and a progress line.
+"""Observers of a run (``orchestrator.engine.run_loop``): the time series, the tendon's shape, progress.
 
-The recorder writes each row as it comes and flushes regularly, so memory
+The recorders write each row as it comes and flush regularly, so memory
 stays flat however long the run, and a run that fails keeps every row it
 had computed (libcosim's observer pattern: observers only read).
 """
@@ -11,7 +11,10 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["CsvRecorder", "Progress"]
+from orchestrator.engine.outputs import output_row
+from orchestrator.engine.run_loop import Observer
+
+__all__ = ["CsvRecorder", "Progress", "TimeSeriesObserver", "ProgressObserver", "TendonShapeObserver"]
 
 
 class CsvRecorder:
@@ -74,3 +77,64 @@ class Progress:
         if self.enabled and self._tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class TimeSeriesObserver(Observer):
+    """The output row (``orchestrator.engine.outputs``) every ``every`` steps, and at the start, to a CSV."""
+
+    def __init__(self, path: Path, columns: list[str], every: int, tendon_length: float):
+        self.rec = CsvRecorder(path, columns)
+        self.every, self.tendon_length = max(1, int(every)), float(tendon_length)
+        self.probe = columns[6]
+
+    def _write(self, system, t):
+        self.rec.write(output_row(t, system.sample(), self.tendon_length, self.probe))
+
+    def started(self, system, t):
+        self._write(system, t)
+
+    def step_complete(self, system, n, t):
+        if n % self.every == 0:
+            self._write(system, t)
+
+    def finished(self, system, t):
+        self.rec.close()
+
+
+class ProgressObserver(Observer):
+    """The progress line of :class:`Progress`, after each step."""
+
+    def __init__(self, label: str, duration: float, enabled: bool = True):
+        self.progress = Progress(label, duration, enabled=enabled)
+
+    def step_complete(self, system, n, t):
+        self.progress.update(t)
+
+    def finished(self, system, t):
+        self.progress.update(t, force=True)
+        self.progress.done()
+
+
+class TendonShapeObserver(Observer):
+    """Snapshots of the tendon's node positions every ``every`` steps, to a long-format CSV
+    (time_s, node, height_m, lateral_m: one row per node and instant). ``shape()`` of the system gives
+    (heights [m], lateral displacements [m]) of the nodes, anchor excluded."""
+
+    def __init__(self, path: Path, every: int):
+        self.rec = CsvRecorder(path, ["time_s", "node", "height_m", "lateral_m"])
+        self.every = max(1, int(every))
+
+    def _snapshot(self, system, t):
+        x, y = system.shape()
+        for i, (nx, ny) in enumerate(zip(x, y), start=1):
+            self.rec.write({"time_s": t, "node": i, "height_m": nx, "lateral_m": ny})
+
+    def started(self, system, t):
+        self._snapshot(system, t)
+
+    def step_complete(self, system, n, t):
+        if n % self.every == 0:
+            self._snapshot(system, t)
+
+    def finished(self, system, t):
+        self.rec.close()

@@ -28,6 +28,7 @@ import zipfile
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
+from fmus.common.units import BASE_UNITS
 from orchestrator.engine.coupling import JACOBI
 
 __all__ = ["export_ssp", "NS", "parameter_values"]
@@ -51,30 +52,24 @@ def _q(prefix, tag):
 
 
 def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
-    """Initialise the system once, as our master does, and return (values per component
-    {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
-    from orchestrator.engine.cosimulation import CoSimulation, expand_connections
+    """Initialise the system once, as our master does for the explicit exchange, and return (values
+    per component {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
     from orchestrator.app.runner import fmu_paths
+    from orchestrator.engine.cosimulation import FmuSystem
     sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
-    cs = CoSimulation(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), None, progress=False)
-    cs._open()
+    fmus = FmuSystem(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), hold=step / 2)
     try:
-        cs._check_interfaces()
-        cs._connections(jacobi=True)
-        cs.hull_mode = "prescribed"
-        cs._initialize(hold=step / 2)
-        values = {k: dict(getattr(s, "applied", {})) for k, s in cs.slaves.items()}
-        conns = expand_connections(sc, cs.NT, cs.NH, jacobi=True)
+        values = {k: dict(getattr(s, "applied", {})) for k, s in fmus.slaves.items()}
+        conns = fmus.pairs
         # a connected input our initialisation did not set starts at its source's value
         for src, dst in conns:
             sf, sv = src.split(".", 1)
             df, dv = dst.split(".", 1)
-            values[df].setdefault(dv, float(cs.slaves[sf].get([sv])[sv]))
-        tables = {k: s.variables for k, s in cs.slaves.items()}
-        paths = {k: s.path for k, s in cs.slaves.items()}
+            values[df].setdefault(dv, float(fmus.slaves[sf].get([sv])[sv]))
+        tables = {k: s.variables for k, s in fmus.slaves.items()}
+        paths = {k: s.path for k, s in fmus.slaves.items()}
     finally:
-        for s in cs.slaves.values():
-            s.close()
+        fmus.close()
     return values, conns, {"variables": tables, "paths": paths}
 
 
@@ -150,12 +145,11 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
         df, dv = dst.split(".", 1)
         SubElement(cx, _q("ssd", "Connection"), {"startElement": sf, "startConnector": sv,
                                                  "endElement": df, "endConnector": dv})
-    from fmus.common.fmi_adapter import _BASE_UNITS
     if units:
         ud = SubElement(root, _q("ssd", "Units"))
         for u in sorted(units):
             el = SubElement(ud, _q("ssc", "Unit"), {"name": u})
-            SubElement(el, _q("ssc", "BaseUnit"), {k: str(v) for k, v in _BASE_UNITS.get(u, {}).items()})
+            SubElement(el, _q("ssc", "BaseUnit"), {k: str(v) for k, v in BASE_UNITS.get(u, {}).items()})
     SubElement(root, _q("ssd", "DefaultExperiment"),
                {"startTime": "0.0", "stopTime": repr(float(stop_time or sc["run"]["duration"]))})
     indent(root)

@@ -20,6 +20,7 @@ every step at the nodes' and strips' positions at the step's start.
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
@@ -33,8 +34,9 @@ from fmus.tendon.beam import BeamTendon, _band_matvec
 from fmus.tendon.interface import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.wave_field import WaveField, make_spectrum
+from orchestrator.engine.outputs import Sample
 
-__all__ = ["MonolithicTLP"]
+__all__ = ["MonolithicTLP", "MonolithicSystem"]
 
 
 class MonolithicTLP:
@@ -208,14 +210,16 @@ class MonolithicTLP:
         return acc
 
     # ------------------------------------------------------------------ outputs
-    def outputs(self) -> dict:
+    def sample(self, probe_height: float = 282.0) -> Sample:
+        """The state now, as the run loop's observers take it (SI units)."""
         q, _ = self.hull_coordinates(self.v, self.phi)
         self.beam.v = self.v
-        return {"time_s": self.t, "hull_surge_m": float(q[1]), "hull_heave_m": float(q[0] - self.l),
-                "hull_pitch_rad": float(q[2]), "top_tension_N": float(self.top_force[0]),
-                "eta_m": float(getattr(self, "eta", 0.0)),
-                "tendon_surge_282m_m": self.beam.displacement_at(282.0),
-                "hinge_fy_N": float(self.top_force[1])}
+        surge, pitch = float(q[1]), float(q[2])
+        return Sample(hinge_x=float(q[0]), hinge_y=surge, pitch=pitch,
+                      cm_y=surge + self.hull.props.cm_height * math.sin(pitch),
+                      top_fx=float(self.top_force[0]), top_fy=float(self.top_force[1]),
+                      eta=float(getattr(self, "eta", 0.0)), probe_y=self.beam.displacement_at(probe_height),
+                      setdown=-float(q[0] - self.l))
 
     @classmethod
     def from_scenario(cls, sc, dt: float | None = None, alpha: float = 0.0) -> "MonolithicTLP":
@@ -235,3 +239,18 @@ class MonolithicTLP:
         r = sc["run"]
         return cls(tp, hp, waves, r["forcing"], r["initial_offset"], dt or r["macro_step"], alpha,
                    r["displaced_kinematics"])
+
+
+class MonolithicSystem:
+    """The monolithic reference as a system of the run loop (``orchestrator.engine.run_loop``): its own
+    fixed step ``model.dt`` is the loop's step."""
+
+    def __init__(self, model: MonolithicTLP, probe_height: float = 282.0):
+        self.model, self.probe_height = model, float(probe_height)
+        self.diag = {"dt_s": model.dt}
+
+    def step(self, t: float, h: float):
+        self.model.step()
+
+    def sample(self) -> Sample:
+        return self.model.sample(self.probe_height)

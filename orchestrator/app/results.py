@@ -1,0 +1,33 @@
+"""A run's record beside its time series: ``run.json`` (status, scenario, seed, versions, diagnostics)."""
+from __future__ import annotations
+
+import json
+import platform
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["versions", "write_run_json"]
+
+
+def versions() -> dict:
+    import fmpy
+    import pythonfmu
+    import scipy
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        own = version("tlp-cosim")
+    except PackageNotFoundError:
+        own = "unknown"
+    return {"tlp-cosim": own, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "fmpy": fmpy.__version__, "pythonfmu": pythonfmu.__version__,
+            "platform": platform.platform()}
+
+
+def write_run_json(path: Path, scenario, result) -> None:
+    """``run.json`` for ``result`` (a :class:`~orchestrator.engine.run_loop.RunResult`) of ``scenario``."""
+    doc = {"status": result.status, "message": result.message, "end_time_s": result.end_time,
+           "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
+           "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
+           "timing_s": result.timing, "columns": result.columns, **result.extra}
+    path.write_text(json.dumps(doc, indent=2, default=float))

@@ -1,0 +1,72 @@
+"""The coupling schemes, chosen by name from one registry (``SCHEMES``), each in a module of its own.
+
+- ``newton-motion-force`` (``motion_force``): the hull takes the tendon top's
+  motion, the tendon the hull's force; Newton on the force. The default.
+- ``ijcsa`` (``ijcsa``): force/force with the interface Jacobian.
+- ``explicit-hull-motion`` (``motion_force``): the motion/force exchange
+  without correction.
+- ``explicit-jacobi`` (``jacobi``): every FMU steps from the outputs at t_n,
+  as generic FMI masters do.
+- ``auto``: :func:`choose_scheme`.
+
+To add a scheme: a module here with a class on
+:class:`~orchestrator.engine.coupling.base.CouplingAlgorithm` (``name``,
+``options(run)``, ``_step_impl``), and one line in ``ALGORITHMS``.
+"""
+from __future__ import annotations
+
+from orchestrator.engine.coupling.base import Body, CouplingAlgorithm, MotionBody, StepReport
+from orchestrator.engine.coupling.ijcsa import Ijcsa
+from orchestrator.engine.coupling.jacobi import ExplicitJacobi
+from orchestrator.engine.coupling.motion_force import ExplicitMotionForce, MotionForceNewton
+
+__all__ = ["Body", "MotionBody", "StepReport", "CouplingAlgorithm", "Ijcsa", "MotionForceNewton",
+           "ExplicitMotionForce", "ExplicitJacobi", "ALGORITHMS", "JACOBI", "SCHEMES", "make_algorithm",
+           "scheme_class", "choose_scheme", "AUTO_SPRING_GAIN"]
+
+# the two-body algorithms
+ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
+JACOBI = ExplicitJacobi.name
+SCHEMES = ("auto", *ALGORITHMS, JACOBI)
+
+AUTO_SPRING_GAIN = 100.0
+
+
+def scheme_class(name: str):
+    """The class of scheme ``name`` (not ``auto``: resolve it with :func:`choose_scheme` first)."""
+    if name == JACOBI:
+        return ExplicitJacobi
+    try:
+        return ALGORITHMS[name]
+    except KeyError:
+        raise ValueError(f"unknown coupling scheme {name!r}: choose one of {', '.join(SCHEMES)}") from None
+
+
+def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgorithm:
+    cls = scheme_class(name)
+    if cls is ExplicitJacobi:
+        raise ValueError(f"{name!r} steps the whole system, not two bodies: run it through CoSimulation")
+    return cls(a, b, lam0, **options)
+
+
+def choose_scheme(requested: str, tendon_model: str, hull_mass: float, tendon_length: float, tension: float,
+                  step: float) -> str:
+    """The scheme a run uses. ``auto``: the motion/force Newton, except for the massless spring under
+    a hull heavy enough that the Newton's loop gain M L / (T H^2) [-] exceeds ``AUTO_SPRING_GAIN``
+    (Case 2: 5.7e4; Case 1: 1.6), which gets the force/force scheme ``ijcsa``. That gain is the hull's
+    inertial step impedance M/H [kg/s] times the massless link's velocity compliance L/(T H)
+    [s/kg]; the hull's impedance is an approximate Newton matrix, which such a gain amplifies past
+    convergence, while the force/force gap equation is dominated by the spring's own compliance,
+    which is exact. A light free hull, in turn, spins under force/force coupling (docs/coupling.md).
+    ``tension`` [N] is the static top tension, which the engine takes from the hull FMU."""
+    if requested != "auto":
+        scheme_class(requested)
+        return requested
+    if tendon_model == "spring" and loop_gain(hull_mass, tendon_length, tension, step) > AUTO_SPRING_GAIN:
+        return Ijcsa.name
+    return MotionForceNewton.name
+
+
+def loop_gain(hull_mass: float, tendon_length: float, tension: float, step: float) -> float:
+    """M L / (T H^2) [-]: see :func:`choose_scheme`."""
+    return hull_mass * tendon_length / (max(tension, 1e-9) * step * step)

@@ -1,0 +1,85 @@
+"""Initialisation of the coupled system at its static equilibrium, through FMI only.
+
+The order is that of the physics: the hull's static equilibrium about the
+tendon top gives the top tension; the tendon takes its static shape under
+that tension; the hull sits on the tendon's top at its pitch equilibrium
+there; the wave field gets its stations where the bodies are. Every value
+set goes through ``Slave.initialize`` and is recorded there (``applied``),
+which is what the SSP export writes for other tools.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from orchestrator.engine.slave import Slave
+from orchestrator.engine.system import SystemSizes
+
+__all__ = ["static_tension", "initialise_system"]
+
+
+def _hull_parameters(sc) -> dict:
+    hp = sc.hull_parameters()
+    hp["inertia_volume_scaling"] = bool(hp["inertia_volume_scaling"])
+    return hp
+
+
+def static_tension(hull_fmu, sc, height: float) -> float:
+    """The top tension [N] of the hull held at rest on a hinge at ``height`` [m]: a probe instance of
+    the hull FMU in ``hinge_mode = fixed`` at its stable pitch equilibrium."""
+    probe = Slave(hull_fmu, "hull_equilibrium")
+    try:
+        probe.initialize(0.0, {**_hull_parameters(sc), "initial_hinge_height": height, "hinge_mode": "fixed"})
+        return probe.get(["tension_demand"])["tension_demand"]
+    finally:
+        probe.close()
+
+
+def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mode: str, local: dict,
+                      tension: float, hold: float = 0.0) -> np.ndarray:
+    """Initialise the waves, hull and tendon FMUs of ``slaves``; return the hinge force at rest
+    (on the tendon top, [N]). ``tension``: :func:`static_tension` at the tendon's length. ``local``:
+    {body: evaluates the sea itself}. ``hold`` > 0 sets every FMU's ``hold_inputs_until``: steps
+    before it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so)."""
+    run = sc["run"]
+    extra = {"hold_inputs_until": hold} if hold else {}
+    sea = {"waves_" + k: v for k, v in sc.waves_parameters().items()}
+    sea_hull = {"local_waves": True, **sea} if local["hull"] else {}
+    sea_tendon = {"local_waves": True, "waves_displaced": bool(run["displaced_kinematics"]), **sea} \
+        if local["tendon"] else {}
+    hp = _hull_parameters(sc)
+    hull, tendon, waves = slaves["hull"], slaves["tendon"], slaves["waves"]
+    T0 = tension
+    # with an initial offset the top sits lower (the setdown), so the tension is taken again there: the
+    # fixed point an importer's initialisation-mode exchange converges to (libcosim's does)
+    if run["initial_offset"]:
+        t_probe = Slave(paths["tendon"], "tendon_shape")
+        try:
+            t_probe.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"]},
+                               inputs={"hinge_fx": T0, "hinge_fy": 0.0})
+            T0 = static_tension(paths["hull"], sc, t_probe.get(["hinge_x"])["hinge_x"])
+        finally:
+            t_probe.close()
+    # the tendon in its static shape under that tension (with the initial offset)
+    tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"], **extra,
+                            **sea_tendon},
+                      inputs={"hinge_fx": T0, "hinge_fy": 0.0})
+    top = tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
+    # the hull on the tendon's top, at its pitch equilibrium there
+    hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
+                          "hinge_mode": hull_mode, **extra, **sea_hull},
+                    inputs={"hinge_fx": T0, "hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
+                            "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"]})
+    T0 = hull.get(["tension_demand"])["tension_demand"]
+    # the wave field, with the stations where the bodies are
+    NT, NH = sizes.nodes, sizes.strips
+    station = {}
+    nx = tendon.get([f"node[{i}].x" for i in range(1, NT + 1)])
+    for i in range(1, NT + 1):
+        station[f"station[{i}].x"] = nx[f"node[{i}].x"]
+        station[f"station[{i}].y"] = 0.0
+    hs = hull.get([f"strip[{k}].{f}" for k in range(1, NH + 1) for f in ("x", "y")])
+    for k in range(1, NH + 1):
+        station[f"station[{NT + k}].x"] = hs[f"strip[{k}].x"]
+        station[f"station[{NT + k}].y"] = hs[f"strip[{k}].y"]
+    waves.initialize(0.0, {**sc.waves_parameters(), **extra}, inputs=station)
+    return np.array([T0, 0.0])
