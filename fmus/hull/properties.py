@@ -4,7 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from fmus.common.checks import ParameterError, check_int, check_range
+from fmus.common.checks import ParameterError
+from fmus.common.parameters import check_declared, param
 
 __all__ = ["HullProperties"]
 
@@ -36,43 +37,29 @@ class HullProperties:
     hht_alpha : HHT-alpha parameter of the integrator, in [-1/3, 0] (-0.05)
     """
 
-    length: float = 50.0
-    outer_diameter: float = 30.0
-    inner_diameter: float = 29.0
-    mass: float = 453.0
-    inertia_cm: float = 171.0
-    cm_height: float = 25.0
-    volume_factor: float = 0.25
-    water_depth: float = 500.0
-    water_density: float = 1025.0
-    g: float = 9.81
-    CD: float = 1.0
-    CM: float = 2.0
-    CA_body: float = 0.0
-    inertia_volume_scaling: bool = True
-    n_strips: int = 10
-    max_pitch: float = math.pi / 4
-    max_substep: float = 0.01
-    hht_alpha: float = -0.05
+    length: float = param(50.0, "m", "Hull length LH", 0.0, lo_open=True)
+    outer_diameter: float = param(30.0, "m", "Outer diameter DH", 0.0, lo_open=True)
+    inner_diameter: float = param(29.0, "m", "Inner diameter (not used by the dynamics)", 0.0, "outer_diameter",
+                                  hi_open=True)
+    mass: float = param(453.0, "kg", "Hull mass M", 0.0, lo_open=True)
+    inertia_cm: float = param(171.0, "kg.m2", "Pitch moment of inertia about the centre of mass", 0.0, lo_open=True)
+    cm_height: float = param(25.0, "m", "Centre of mass above the hinge along the axis", 0.0, "length")
+    volume_factor: float = param(0.25, "", "Factor on the submerged volume (paper: 0.25)", 0.0, 10.0, lo_open=True)
+    water_depth: float = param(500.0, "m", "Mean water level above the sea floor", 0.0, lo_open=True)
+    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0, lo_open=True)
+    g: float = param(9.81, "m/s2", "Gravity", 0.0, lo_open=True)
+    CD: float = param(1.0, "", "Morison drag coefficient of the column", 0.0)
+    CM: float = param(2.0, "", "Morison inertia coefficient of the column", 0.0)
+    CA_body: float = param(0.0, "", "Lateral added-mass coefficient on the hull's own acceleration", 0.0)
+    inertia_volume_scaling: bool = param(True, "", "Apply volume_factor to the Morison inertia force too")
+    n_strips: int = param(10, "", "Morison strips from the hinge to the free surface", 1, 10000, fmi=False)
+    max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
+                             hi_open=True)
+    max_substep: float = param(0.01, "s", "Largest internal time step", 0.0, lo_open=True)
+    hht_alpha: float = param(-0.05, "", "HHT-alpha of the integrator, in [-1/3, 0]", -1.0 / 3.0, 0.0)
 
     def __post_init__(self):
-        check_range("length", self.length, 0.0, lo_open=True, unit="m")
-        check_range("outer_diameter", self.outer_diameter, 0.0, lo_open=True, unit="m")
-        check_range("inner_diameter", self.inner_diameter, 0.0, self.outer_diameter, hi_open=True, unit="m")
-        check_range("mass", self.mass, 0.0, lo_open=True, unit="kg")
-        check_range("inertia_cm", self.inertia_cm, 0.0, lo_open=True, unit="kg.m2")
-        check_range("cm_height", self.cm_height, 0.0, self.length, unit="m")
-        check_range("volume_factor", self.volume_factor, 0.0, 10.0, lo_open=True)
-        check_range("water_depth", self.water_depth, 0.0, lo_open=True, unit="m")
-        check_range("water_density", self.water_density, 0.0, lo_open=True, unit="kg/m3")
-        check_range("g", self.g, 0.0, lo_open=True, unit="m/s2")
-        check_range("CD", self.CD, 0.0)
-        check_range("CM", self.CM, 0.0)
-        check_range("CA_body", self.CA_body, 0.0)
-        check_int("n_strips", self.n_strips, 1, 10000)
-        check_range("max_pitch", self.max_pitch, 0.0, math.pi / 2, lo_open=True, hi_open=True, unit="rad")
-        check_range("max_substep", self.max_substep, 0.0, lo_open=True, unit="s")
-        check_range("hht_alpha", self.hht_alpha, -1.0 / 3.0, 0.0)
+        check_declared(self)
 
     @classmethod
     def from_mapping(cls, values: dict) -> "HullProperties":

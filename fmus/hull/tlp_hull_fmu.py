@@ -18,6 +18,7 @@ from pythonfmu import Fmi2Causality
 from fmus.common.checks import check_choice
 from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.input_rates import InputHistory
+from fmus.common.parameters import declare_on, declared
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence
@@ -48,24 +49,7 @@ class TlpHull(TlpSlave):
         C = Fmi2Causality
         self.declare_input_hold()
         self.declare_timing()
-        d = HullProperties()
-        for name, unit, what in (("length", "m", "Hull length LH"), ("outer_diameter", "m", "Outer diameter DH"),
-                                 ("inner_diameter", "m", "Inner diameter (not used by the dynamics)"),
-                                 ("mass", "kg", "Hull mass M"),
-                                 ("inertia_cm", "kg.m2", "Pitch moment of inertia about the centre of mass"),
-                                 ("cm_height", "m", "Centre of mass above the hinge along the axis"),
-                                 ("volume_factor", "", "Factor on the submerged volume (paper: 0.25)"),
-                                 ("water_depth", "m", "Mean water level above the sea floor"),
-                                 ("water_density", "kg/m3", "Water density"), ("g", "m/s2", "Gravity"),
-                                 ("CD", "", "Morison drag coefficient of the column"),
-                                 ("CM", "", "Morison inertia coefficient of the column"),
-                                 ("CA_body", "", "Lateral added-mass coefficient on the hull's own acceleration"),
-                                 ("max_pitch", "rad", "Largest |pitch| accepted"),
-                                 ("max_substep", "s", "Largest internal time step"),
-                                 ("hht_alpha", "", "HHT-alpha of the integrator, in [-1/3, 0]")):
-            self.parameter(name, getattr(d, name), unit, what)
-        self.parameter("inertia_volume_scaling", d.inertia_volume_scaling, "",
-                       "Apply volume_factor to the Morison inertia force too", bool)
+        declare_on(self, declared(HullProperties, fmi_only=True))
         self.parameter("initial_hinge_height", 470.0, "m", "Initial hinge height above the sea floor")
         self.parameter("initial_surge", 0.0, "m", "Initial hinge surge")
         self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
@@ -136,11 +120,8 @@ class TlpHull(TlpSlave):
         self._declare_groups()
 
     def _props(self) -> HullProperties:
-        names = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
-                 "water_depth", "water_density", "g", "CD", "CM", "CA_body", "max_pitch", "max_substep",
-                 "hht_alpha", "inertia_volume_scaling")
-        values = {k: getattr(self, k) for k in names}
-        values["inertia_volume_scaling"] = bool(values["inertia_volume_scaling"])
+        values = {p.name: (bool(getattr(self, p.name)) if p.kind is bool else getattr(self, p.name))
+                  for p in declared(HullProperties, fmi_only=True)}
         return HullProperties(n_strips=self.n_strips, **values)
 
     def _sea(self, t):

@@ -4,9 +4,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from fmus.common.checks import ParameterError, check_int, check_range
+from fmus.common.checks import ParameterError
+from fmus.common.parameters import check_declared, param
 
-__all__ = ["TendonProperties"]
+__all__ = ["TendonProperties", "SpringProperties"]
 
 
 @dataclass(frozen=True)
@@ -30,32 +31,21 @@ class TendonProperties:
         that held force are wrong for a heavy hull: docs/coupling.md)
     """
 
-    length: float = 470.0
-    outer_diameter: float = 0.6096
-    inner_diameter: float = 0.5890
-    density: float = 7800.0
-    youngs_modulus: float = 204e9
-    water_density: float = 1025.0
-    g: float = 9.81
-    CD: float = 1.0
-    CM: float = 2.0
-    n_segments: int = 50
-    rayleigh_beta: float = 0.0
-    max_substep: float = 0.05
+    length: float = param(470.0, "m", "Unstretched tendon length l", 0.0, lo_open=True)
+    outer_diameter: float = param(0.6096, "m", "Outer diameter", 0.0, lo_open=True)
+    inner_diameter: float = param(0.5890, "m", "Inner diameter", 0.0, "outer_diameter", hi_open=True)
+    density: float = param(7800.0, "kg/m3", "Steel density", 0.0, lo_open=True)
+    youngs_modulus: float = param(204e9, "Pa", "Modulus of elasticity E", 0.0)
+    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0)
+    g: float = param(9.81, "m/s2", "Gravitational acceleration", 0.0, lo_open=True)
+    CD: float = param(1.0, "", "Morison drag coefficient", 0.0)
+    CM: float = param(2.0, "", "Morison inertia coefficient (added mass CM - 1)", 1.0)
+    n_segments: int = param(50, "", "Finite-difference segments N", 2, 100000, fmi=False)
+    rayleigh_beta: float = param(0.0, "s", "Stiffness-proportional structural damping", 0.0)
+    max_substep: float = param(0.05, "s", "Largest internal time step", 0.0, lo_open=True)
 
     def __post_init__(self):
-        check_range("length", self.length, 0.0, lo_open=True, unit="m")
-        check_range("outer_diameter", self.outer_diameter, 0.0, lo_open=True, unit="m")
-        check_range("inner_diameter", self.inner_diameter, 0.0, self.outer_diameter, hi_open=True, unit="m")
-        check_range("density", self.density, 0.0, lo_open=True, unit="kg/m3")
-        check_range("youngs_modulus", self.youngs_modulus, 0.0, unit="Pa")
-        check_range("water_density", self.water_density, 0.0, unit="kg/m3")
-        check_range("g", self.g, 0.0, lo_open=True, unit="m/s2")
-        check_range("CD", self.CD, 0.0, unit="")
-        check_range("CM", self.CM, 1.0, unit="")
-        check_int("n_segments", self.n_segments, 2, 100000)
-        check_range("rayleigh_beta", self.rayleigh_beta, 0.0, unit="s")
-        check_range("max_substep", self.max_substep, 0.0, lo_open=True, unit="s")
+        check_declared(self)
 
     @classmethod
     def from_mapping(cls, values: dict) -> "TendonProperties":
@@ -107,3 +97,14 @@ class TendonProperties:
     def net_buoyancy(self) -> float:
         """q = (rho Ao - rhoT As) g [N/m], upward positive (the paper's tendon floats)."""
         return (self.water_density * self.displaced_area - self.structural_mass) * self.g
+
+
+@dataclass(frozen=True)
+class SpringProperties:
+    """The massless spring tendon: a straight link from the anchor to the hinge; SI units."""
+
+    length: float = param(470.0, "m", "Tendon length l", 0.0, lo_open=True)
+    EA: float = param(0.0, "N", "Axial stiffness; 0 for an inextensible chord", 0.0)
+
+    def __post_init__(self):
+        check_declared(self)

@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-from fmus.common.checks import ModelAssumptionError, check_range
+from fmus.common.checks import ModelAssumptionError
+from fmus.tendon.properties import SpringProperties
 from fmus.tendon.interface import NodeKinematics, StepCompliance
 
 __all__ = ["SpringTendon"]
@@ -32,8 +33,8 @@ class SpringTendon:
 
     def __init__(self, length: float = 470.0, EA: float = 0.0, n_nodes: int = 50,
                  top_tension: float = 5.33e7):
-        self.length = check_range("length", length, 0.0, lo_open=True, unit="m")
-        self.EA = check_range("EA", EA, 0.0, unit="N")
+        self.props = SpringProperties(length, EA)     # checks them
+        self.length, self.EA = float(length), float(EA)
         self.N = int(n_nodes)
         self.s = self.length / self.N * np.arange(1, self.N + 1)
         self.t = 0.0

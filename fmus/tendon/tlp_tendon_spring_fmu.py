@@ -1,6 +1,8 @@
 """FMU adapter of the massless spring tendon (``fmus.tendon.spring.SpringTendon``)."""
 # No "from __future__" here: pythonfmu prepends an import when it rewrites __init__ defaults.
 
+from fmus.common.parameters import declare_on, declared
+from fmus.tendon.properties import SpringProperties
 from fmus.tendon.spring import SpringTendon
 from fmus.tendon.tendon_fmu_base import TendonFmuBase
 
@@ -13,11 +15,11 @@ class TlpTendonSpring(TendonFmuBase):
 
     def __init__(self, n_nodes: int = 50, **kwargs):
         super().__init__(n_nodes=n_nodes, **kwargs)
-        self.parameter("length", 470.0, "m", "Tendon length l")
-        self.parameter("EA", 0.0, "N", "Axial stiffness; 0 for an inextensible chord")
+        declare_on(self, declared(SpringProperties))
 
     def make_model(self):
-        m = SpringTendon(self.length, self.EA, self.n_nodes, top_tension=self.hinge_fx)
+        props = SpringProperties(**{p.name: getattr(self, p.name) for p in declared(SpringProperties)})
+        m = SpringTendon(props.length, props.EA, self.n_nodes, top_tension=self.hinge_fx)
         m.place(self.initial_top_offset, self.hinge_fx)
         return m
 

@@ -1,7 +1,7 @@
 """The parameters that define a sea, declared once: for the waves FMU, and for the body FMUs that
 evaluate the same sea at their own stations (``local_waves``).
 
-Each entry is (name, default, unit, description, kind). ``make_wave_field`` builds the
+Each entry is a :class:`~fmus.common.parameters.Parameter`. ``make_wave_field`` builds the
 ``WaveField`` from a mapping of these names; ``Hs = 0`` is calm water (a field of no components).
 """
 from __future__ import annotations
@@ -9,11 +9,12 @@ from __future__ import annotations
 import math
 
 from fmus.common.checks import check_range
+from fmus.common.parameters import Parameter, declare_on
 from fmus.waves.wave_field import WaveField, make_spectrum
 
 __all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters"]
 
-SEA_PARAMETERS = (
+SEA_PARAMETERS = tuple(Parameter(*entry) for entry in (
     ("spectrum", "pierson-moskowitz", "", "Spectrum: pierson-moskowitz or jonswap", str),
     ("Hs", 9.0, "m", "Significant wave height; 0 gives calm water", float),
     ("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs", float),
@@ -26,7 +27,7 @@ SEA_PARAMETERS = (
     ("stretching", "wheeler", "", "Kinematics above the MWL: wheeler, none or vertical", str),
     ("frequency_rule", "median", "", "Band frequency: median (energy) or upper (paper)", str),
     ("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)", float),
-)
+))
 
 
 def make_wave_field(values: dict) -> WaveField:
@@ -41,10 +42,9 @@ def make_wave_field(values: dict) -> WaveField:
 
 def declare_sea_parameters(slave, prefix: str = "", what: str = ""):
     """Declare every sea parameter on an FMU adapter (``TlpSlave.parameter``), named ``prefix + name``."""
-    for name, default, unit, description, kind in SEA_PARAMETERS:
-        slave.parameter(prefix + name, default, unit, what + description, kind)
+    declare_on(slave, SEA_PARAMETERS, prefix, what)
 
 
 def sea_values(slave, prefix: str = "") -> dict:
     """The sea parameters of an adapter, by their unprefixed names."""
-    return {name: getattr(slave, prefix + name) for name, *_ in SEA_PARAMETERS}
+    return {p.name: getattr(slave, prefix + p.name) for p in SEA_PARAMETERS}

@@ -9,15 +9,16 @@ paper gives one). Unknown keys are refused with their name.
 from __future__ import annotations
 
 import copy
-import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 from fmus.common.checks import ParameterError, check_choice, check_int, check_range
+from fmus.common.parameters import declared, defaults
 from fmus.hull.properties import HullProperties
-from fmus.tendon.properties import TendonProperties
+from fmus.tendon.properties import SpringProperties, TendonProperties
+from fmus.waves.sea_parameters import SEA_PARAMETERS
 
 __all__ = ["Scenario", "load_scenario", "preset_names", "ScenarioError", "DEFAULTS"]
 
@@ -26,22 +27,19 @@ class ScenarioError(ValueError):
     """A scenario that cannot be run: unknown preset, malformed TOML, a bad key or value."""
 
 
-_HULL_KEYS = ("length", "outer_diameter", "inner_diameter", "mass", "inertia_cm", "cm_height", "volume_factor",
-              "water_depth", "water_density", "g", "CD", "CM", "CA_body", "max_pitch", "max_substep", "hht_alpha",
-              "inertia_volume_scaling")
-_TENDON_KEYS = ("length", "outer_diameter", "inner_diameter", "density", "youngs_modulus", "water_density", "g",
-                "CD", "CM", "rayleigh_beta", "max_substep", "EA")
-_WAVES_KEYS = ("spectrum", "Hs", "Tp", "gamma", "n_components", "omega_max", "depth", "g", "seed", "stretching",
-               "frequency_rule", "ramp_time")
+# Every key of [hull], [tendon] and [waves] is a parameter its model declares (fmus/common/parameters.py):
+# the FMU parameter of the same name, with its default, unit and range.
+_HULL_KEYS = tuple(p.name for p in declared(HullProperties, fmi_only=True))
+_BEAM_KEYS = tuple(p.name for p in declared(TendonProperties, fmi_only=True))
+_SPRING_KEYS = tuple(p.name for p in declared(SpringProperties))
+# where a scenario's default differs from the FMU's: a run starts from rest, so its sea ramps in
+SCENARIO_SEA_DEFAULTS = {"ramp_time": 20.0}
 
 DEFAULTS = {
     "scenario": {"name": "custom", "description": ""},
-    "hull": {k: getattr(HullProperties(), k) for k in _HULL_KEYS},
-    "tendon": {**{k: getattr(TendonProperties(), k) for k in _TENDON_KEYS if k != "EA"}, "EA": 0.0,
-               "model": "beam", "probe_height": 282.0},
-    "waves": {"spectrum": "pierson-moskowitz", "Hs": 9.0, "Tp": 0.0, "gamma": 3.3, "n_components": 200,
-              "omega_max": 2 * math.pi, "depth": 500.0, "g": 9.81, "seed": 1, "stretching": "wheeler",
-              "frequency_rule": "median", "ramp_time": 20.0},
+    "hull": defaults(HullProperties),
+    "tendon": {**defaults(TendonProperties), **defaults(SpringProperties), "model": "beam", "probe_height": 282.0},
+    "waves": {**{p.name: p.default for p in SEA_PARAMETERS}, **SCENARIO_SEA_DEFAULTS},
     "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
             "coupling": "auto", "coupling_iterations": 15, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
             "coupling_beta": 0.5,
@@ -107,9 +105,18 @@ class Scenario:
 
     def tendon_parameters(self) -> dict:
         t = self.data["tendon"]
-        if t["model"] == "spring":
-            return {"length": t["length"], "EA": t["EA"], "probe_height": t["probe_height"]}
-        return {**{k: t[k] for k in _TENDON_KEYS if k != "EA"}, "probe_height": t["probe_height"]}
+        keys = _SPRING_KEYS if t["model"] == "spring" else _BEAM_KEYS
+        return {**{k: t[k] for k in keys}, "probe_height": t["probe_height"]}
+
+    def hull_properties(self) -> HullProperties:
+        """The hull of this scenario, with ``build.hull_strips`` strips."""
+        return HullProperties.from_mapping({**self.hull_parameters(), "n_strips": self.data["build"]["hull_strips"]})
+
+    def beam_properties(self) -> TendonProperties:
+        """The beam tendon of this scenario, with ``build.tendon_nodes`` segments."""
+        t = self.data["tendon"]
+        return TendonProperties.from_mapping({**{k: t[k] for k in _BEAM_KEYS},
+                                              "n_segments": self.data["build"]["tendon_nodes"]})
 
     def waves_parameters(self) -> dict:
         w = dict(self.data["waves"])
@@ -121,8 +128,8 @@ class Scenario:
 def _validate(d: dict, origin: str) -> Scenario:
     try:
         HullProperties.from_mapping({k: d["hull"][k] for k in _HULL_KEYS})
-        TendonProperties.from_mapping({k: d["tendon"][k] for k in _TENDON_KEYS if k != "EA"})
-        check_range("tendon.EA", d["tendon"]["EA"], 0.0, unit="N")
+        TendonProperties.from_mapping({k: d["tendon"][k] for k in _BEAM_KEYS})
+        SpringProperties(**{k: d["tendon"][k] for k in _SPRING_KEYS})
         check_choice("tendon.model", d["tendon"]["model"], TENDON_MODELS)
         check_range("tendon.probe_height", d["tendon"]["probe_height"], 0.0, d["tendon"]["length"], unit="m")
         w = d["waves"]

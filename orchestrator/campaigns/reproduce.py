@@ -390,7 +390,7 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
         base = next(r.scenario for r in st.runs if r.scenario.name == case)
         for model in ("beam", "spring"):
             modes[(case, model)] = natural_modes(base.with_overrides({"tendon": {"model": model}}), n_modes=200)
-        hp = HullProperties.from_mapping(base.hull_parameters())
+        hp = base.hull_properties()
         e = stable_equilibrium(hp, base["tendon"]["length"])
         eq[case] = {"pitch_rad": e.pitch, "tension_N": e.tension, "pitch_stiffness_Nm_rad": e.stiffness,
                     "upright_volume_factor": upright_volume_factor(hp, base["tendon"]["length"]),

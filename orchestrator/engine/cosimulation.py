@@ -126,7 +126,7 @@ class CoupledSystem:
     """Hull and tendon FMUs under a two-body coupling algorithm, with the waves one-way."""
 
     def __init__(self, fmus: FmuSystem, timing: dict):
-        sc, run = fmus.sc, fmus.sc["run"]
+        run = fmus.sc["run"]
         self.fmus, self.timing = fmus, timing
         cls = scheme_class(fmus.scheme)
         self.motion = cls.hull_takes_motion

@@ -31,9 +31,7 @@ from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull
-from fmus.hull.properties import HullProperties
 from fmus.tendon.interface import NodeKinematics
-from fmus.tendon.properties import TendonProperties
 
 __all__ = ["Mode", "ModalAnalysis", "natural_modes"]
 
@@ -146,9 +144,8 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
 
 
 def _spring_modes(sc, n_modes: int) -> ModalAnalysis:
-    tp = TendonProperties.from_mapping({k: v for k, v in sc.tendon_parameters().items()
-                                        if k not in ("probe_height", "EA", "model")})
-    hp = HullProperties.from_mapping({**sc.hull_parameters(), "n_strips": sc["build"]["hull_strips"]})
+    tp = sc.beam_properties()
+    hp = sc.hull_properties()
     EA = float(sc["tendon"]["EA"])
     eq = stable_equilibrium(hp, tp.length)
     L = tp.length * (1 + eq.tension / EA) if EA > 0 else tp.length

@@ -225,10 +225,8 @@ class MonolithicTLP:
     def from_scenario(cls, sc, dt: float | None = None, alpha: float = 0.0) -> "MonolithicTLP":
         if sc["tendon"]["model"] != "beam":
             raise ValueError("the monolithic reference couples the beam tendon only (tendon.model = 'beam')")
-        tp = TendonProperties.from_mapping({**{k: v for k, v in sc.tendon_parameters().items()
-                                               if k != "probe_height"},
-                                            "n_segments": sc["build"]["tendon_nodes"]})
-        hp = HullProperties.from_mapping({**sc.hull_parameters(), "n_strips": sc["build"]["hull_strips"]})
+        tp = sc.beam_properties()
+        hp = sc.hull_properties()
         w = sc.waves_parameters()
         waves = None
         if w["Hs"] > 0:

@@ -1,0 +1,100 @@
+"""Each model's parameters declared once, with unit, range, default and description.
+
+As OpenFAST's Registry declares a module's data, a properties dataclass
+declares each field with :func:`param`; from that one declaration come
+
+- the checks of the physics object (:func:`check_declared`, in ``__post_init__``);
+- the FMU's parameter variables and their documentation (:func:`declare_on`);
+- the scenario's keys, defaults and checks (``orchestrator/app/scenario.py``);
+- the monolithic reference's inputs (the same dataclass, from the scenario).
+
+A bound may name another field (``hi="outer_diameter"``): the inner
+diameter is below the outer one, whatever the outer one is.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from fmus.common.checks import check_int, check_range
+
+__all__ = ["Parameter", "param", "declared", "check_declared", "declare_on", "defaults"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    default: object
+    unit: str
+    description: str
+    kind: type = float                 # float, int, bool or str
+    lo: float | str | None = None      # a number, or the name of another parameter
+    hi: float | str | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    fmi: bool = True                   # False: fixed when the FMU is built (a size), not an FMI parameter
+
+    def check(self, value, others=None, name: str | None = None):
+        """``value`` if allowed, else :class:`~fmus.common.checks.ParameterError` naming it (as
+        ``name``, default the parameter's own) with its range; ``others``: {name: value} of the
+        parameters a bound refers to."""
+        name = name or self.name
+
+        def bound(b, default):
+            if b is None:
+                return default
+            return float(others[b]) if isinstance(b, str) else b
+
+        if self.kind is int:
+            return check_int(name, value, int(bound(self.lo, 0)), None if self.hi is None else int(bound(self.hi, 0)))
+        if self.kind is float:
+            return check_range(name, value, bound(self.lo, -math.inf), bound(self.hi, math.inf),
+                               lo_open=self.lo_open, hi_open=self.hi_open, unit=self.unit)
+        return value
+
+    def describe(self) -> str:
+        """The allowed range in words, for documentation."""
+        if self.kind not in (int, float) or (self.lo is None and self.hi is None):
+            return ""
+        lo = "-inf" if self.lo is None else f"{self.lo:g}" if not isinstance(self.lo, str) else self.lo
+        hi = "inf" if self.hi is None else f"{self.hi:g}" if not isinstance(self.hi, str) else self.hi
+        return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}{')' if self.hi_open or self.hi is None else ']'}"
+
+
+def param(default, unit: str, description: str, lo=None, hi=None, *, lo_open: bool = False,
+          hi_open: bool = False, kind: type | None = None, fmi: bool = True):
+    """A dataclass field declared as a model parameter."""
+    kind = kind or type(default)
+    return field(default=default, metadata={"parameter": dict(unit=unit, description=description, kind=kind, lo=lo,
+                                                                hi=hi, lo_open=lo_open, hi_open=hi_open, fmi=fmi)})
+
+
+def declared(cls, fmi_only: bool = False) -> tuple[Parameter, ...]:
+    """The parameters declared on dataclass ``cls`` (an instance works too), in field order."""
+    out = []
+    for f in fields(cls):
+        meta = f.metadata.get("parameter")
+        if meta is None or (fmi_only and not meta["fmi"]):
+            continue
+        out.append(Parameter(f.name, f.default, **meta))
+    return tuple(out)
+
+
+def defaults(cls, fmi_only: bool = True) -> dict:
+    return {p.name: p.default for p in declared(cls, fmi_only)}
+
+
+def check_declared(obj) -> None:
+    """Check every declared parameter of ``obj``, in field order (``__post_init__``)."""
+    values = {f.name: getattr(obj, f.name) for f in fields(obj)}
+    for p in declared(obj):
+        p.check(values[p.name], values)
+
+
+def declare_on(slave, parameters, prefix: str = "", what: str = "") -> None:
+    """Declare ``parameters`` on an FMU adapter (``TlpSlave.parameter``), named ``prefix + name``,
+    with their defaults, units and descriptions (and the range, in the description)."""
+    for p in parameters:
+        rng = p.describe()
+        slave.parameter(prefix + p.name, p.default, p.unit,
+                        what + p.description + (f"; allowed {rng}" if rng else ""), p.kind)
