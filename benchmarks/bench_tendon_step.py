@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from fmus.tendon.beam import BeamTendon
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.spectra import PiersonMoskowitz
 from fmus.waves.wave_field import WaveField

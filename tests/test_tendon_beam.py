@@ -9,7 +9,7 @@ from scipy.special import j0, y0
 
 from fmus.common.checks import ModelAssumptionError, ParameterError
 from fmus.tendon.beam import BeamTendon
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 
 PAPER = TendonProperties()

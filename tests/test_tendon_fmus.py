@@ -4,7 +4,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from fmus.tendon.beam import BeamTendon
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.tendon.spring import SpringTendon
 from orchestrator.engine.slave import FmuError, Slave

@@ -17,13 +17,13 @@ import numpy as np
 from fmus.common.jit import kernel
 from fmus.common.morison import morison_constants as _morison_constants, morison_point
 from fmus.hull.properties import HullProperties
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import FluidKinematics
 
 __all__ = ["StripKinematics", "strip_stations", "strip_positions", "strip_centres", "column_loads",
            "column_loads_kernel", "morison_constants"]
 
 
-class StripKinematics(NodeKinematics):
+class StripKinematics(FluidKinematics):
     """Fluid velocity [m/s] and acceleration [m/s2] at the strip centres: u, du horizontal, w, dw vertical
     (the same record as the tendon's nodes, with the same optional rates)."""
 

@@ -56,11 +56,12 @@ import numpy as np
 
 from fmus.common.checks import ConvergenceError, ModelAssumptionError, check_choice
 from fmus.common.jit import kernel
+from fmus.common.time_integration import hht_coefficients, newmark_predictor
 from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
                                    strip_positions)
 from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics, submergence_code
 from fmus.hull.properties import HullProperties
-from fmus.tendon.interface import StepCompliance
+from fmus.common.hinge import StepCompliance
 
 __all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "kernel_parameters",
            "HINGE_MODES"]
@@ -297,7 +298,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     among them, L_HS at the start, whether the end state is finite).
     """
     alpha = hp[_ALPHA]
-    beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+    beta, gamma = hht_coefficients(alpha)
     dt = dt_macro / n_sub
     cq, cv = beta * dt * dt, gamma * dt
     prescribed = mode == _PRESCRIBED
@@ -364,8 +365,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         tau = (k + 1) * dt
         eta1 = eta0 + eta_rate * tau
         _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt)
-        qh = q + dt * qd + dt * dt * (0.5 - beta) * a
-        qdh = qd + dt * (1 - gamma) * a
+        qh, qdh = newmark_predictor(q, qd, a, dt, beta, gamma)
         a1 = a.copy()
         if mode == _PRESCRIBED:
             _hermite(tau / dt_macro, dt_macro, hb)
@@ -408,8 +408,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         Cn = -C
         _newton_matrix(M1, K, C, alpha, cq, cv, J)
         if mode == _FREE:
-            sqh = sq + dt * sp + dt * dt * (0.5 - beta) * sa
-            sph = sp + dt * (1 - gamma) * sa
+            sqh, sph = newmark_predictor(sq, sp, sa, dt, beta, gamma)
             rhs = B - (1 + alpha) * (_matmul(K, sqh) + _matmul(Cn, sph)) + alpha * (_matmul(K, sq) + _matmul(Cn, sp))
             _solve3m(J, rhs, sa)
             sq = sqh + cq * sa
@@ -424,8 +423,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
                 dq[i, i], dq[i, i + 2] = hb[0, 2], hb[0, 3]
                 dqd[i, i], dqd[i, i + 2] = hb[1, 2], hb[1, 3]
                 dqa[i, i], dqa[i, i + 2] = hb[2, 2], hb[2, 3]
-            sphh = sphi + dt * sphid + dt * dt * (0.5 - beta) * sphia
-            sphdh = sphid + dt * (1 - gamma) * sphia
+            sphh, sphdh = newmark_predictor(sphi, sphid, sphia, dt, beta, gamma)
             # pitch row of the linearised residual, with the hinge terms moved to the right
             for j in range(4):
                 dq[2, j], dqd[2, j] = sphh[j], sphdh[j]

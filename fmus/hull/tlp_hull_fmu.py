@@ -16,7 +16,9 @@ import numpy as np
 from pythonfmu import Fmi2Causality
 
 from fmus.common.checks import check_choice
+from fmus.common.fluid_kinematics import FLUID_FIELDS
 from fmus.common.fmi_adapter import TlpSlave
+from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, IMPEDANCE
 from fmus.common.input_rates import InputHistory
 from fmus.common.parameters import declare_on, declared
 from fmus.hull.column_loads import StripKinematics, strip_positions
@@ -26,14 +28,10 @@ from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
-_COMPLIANCE = [(f"d{a}_df{b}", i, j, u) for i, a, u in ((0, "x", "m/N"), (1, "y", "m/N")) for j, b in enumerate("xy")]
-_IMPEDANCE = [(f"df{a}_d{b}", i, j, u) for i, a in enumerate("xy")
-              for j, (b, u) in enumerate((("x", "N/m"), ("y", "N/m"), ("vx", "N.s/m"), ("vy", "N.s/m")))]
-_COMPLIANCE_V = [(f"dv{a}_df{b}", i, j, "m/(N.s)") for i, a in ((0, "x"), (1, "y")) for j, b in enumerate("xy")]
 # the interface outputs, published together as one array: the hinge state, the reaction, the
 # step compliance (position, velocity) and the impedance
 _IFACE = (["hinge_x", "hinge_y", "pitch", "hinge_vx", "hinge_vy", "pitch_rate", "reaction_fx", "reaction_fy"]
-          + [n for n, *_ in _COMPLIANCE] + [n for n, *_ in _COMPLIANCE_V] + [n for n, *_ in _IMPEDANCE])
+          + list(COMPLIANCE) + [n for n, *_ in IMPEDANCE])
 
 
 class TlpHull(TlpSlave):
@@ -73,10 +71,7 @@ class TlpHull(TlpSlave):
         self.scalar("eta", C.input, 0.0, "m", "Surface elevation at the hull")
         self.scalar("eta_rate", C.input, 0.0, "m/s", "Rate of the surface elevation at the hull")
         n = self.n_strips
-        for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
-                                        ("w", "_w", "m/s", "Vertical fluid velocity"),
-                                        ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
-                                        ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
+        for field, attr, unit, what in FLUID_FIELDS:
             self.array("strip", field, attr, C.input, unit, what, np.zeros(n))
         self._iface = np.zeros(len(_IFACE))
         self._iface[0] = 470.0
@@ -105,10 +100,10 @@ class TlpHull(TlpSlave):
                 self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit, what)
             else:
                 self.scalar(name, C.output, 0.0, unit, what)
-        for name, i, j, unit in _COMPLIANCE + _COMPLIANCE_V:
+        for name, i, j, unit in COMPLIANCE_POSITION + COMPLIANCE_VELOCITY:
             self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
                              f"Step compliance of the hinge state, row {i}, column {j}")
-        for name, i, j, unit in _IMPEDANCE:
+        for name, i, j, unit in IMPEDANCE:
             self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
                              "prescribed mode: d(step-average force on the tendon)/d(end state)")
         self.array("strip", "x", "_strip_x", C.output, "m", "Height of the strip centre", np.zeros(n))

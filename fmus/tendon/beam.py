@@ -51,7 +51,8 @@ from scipy.linalg import solve_banded
 from fmus.common.checks import ConvergenceError, ModelAssumptionError
 from fmus.common.jit import kernel
 from fmus.common.morison import morison_constants, morison_normal, morison_point
-from fmus.tendon.interface import NodeKinematics, StepCompliance
+from fmus.common.fluid_kinematics import NodeKinematics
+from fmus.common.hinge import StepCompliance
 from fmus.tendon.properties import TendonProperties
 
 __all__ = ["BeamTendon"]
@@ -345,6 +346,15 @@ class BeamTendon:
         """Band storage of K(T_top) [N/m] for nodes 1..N."""
         return top_tension * self._K_unit + self._K_fixed
 
+    def tension_stiffness_product(self, v) -> np.ndarray:
+        """K_u v [m]: the stiffness per newton of top tension times the node displacements v [m]
+        (twice the setdown's gradient: the setdown is v^T K_u v / 2)."""
+        return _band_matvec(self._K_unit, v)
+
+    def fixed_stiffness_product(self, v) -> np.ndarray:
+        """K_f v [N]: the stiffness of bending and of the net buoyancy's tension times v [m]."""
+        return _band_matvec(self._K_fixed, v)
+
     def stiffness(self, top_tension: float) -> np.ndarray:
         """Dense K(T_top) [N/m] (for modal analysis and tests)."""
         ab = self.stiffness_band(top_tension)
@@ -467,7 +477,9 @@ class BeamTendon:
         self._top_v = self.v
 
     # ------------------------------------------------------------------ dynamics
-    def _fluid(self, kin, tau, v_t, slope):
+    def fluid_loads(self, kin, tau, v_t, slope):
+        """Morison loads on the nodes [N] and their derivative in the node velocities [N s/m], for
+        kinematics ``kin`` extrapolated ``tau`` [s], node velocities ``v_t`` [m/s] and slopes [-]."""
         p = self.props
         u, w, du, dw = kin.at(tau)
         f, dfdv = morison_normal(u, w, du, dw, v_t, slope, p.outer_diameter, p.water_density, p.CD, p.CM)

@@ -19,7 +19,8 @@ import numpy as np
 
 from fmus.common.checks import ModelAssumptionError
 from fmus.tendon.properties import SpringProperties
-from fmus.tendon.interface import NodeKinematics, StepCompliance
+from fmus.common.fluid_kinematics import NodeKinematics
+from fmus.common.hinge import StepCompliance
 
 __all__ = ["SpringTendon"]
 

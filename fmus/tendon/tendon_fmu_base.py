@@ -20,16 +20,15 @@ import numpy as np
 from pythonfmu import Fmi2Causality
 
 from fmus.common.checks import check_range
+from fmus.common.fluid_kinematics import FLUID_FIELDS
 from fmus.common.fmi_adapter import TlpSlave
+from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, HINGE_STATE
 from fmus.common.input_rates import InputHistory
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
-_COMPLIANCE = (("dx_dfx", 0, 0, "m/N"), ("dx_dfy", 0, 1, "m/N"), ("dy_dfx", 1, 0, "m/N"), ("dy_dfy", 1, 1, "m/N"))
-_COMPLIANCE_V = (("dvx_dfx", 0, 0), ("dvx_dfy", 0, 1), ("dvy_dfx", 1, 0), ("dvy_dfy", 1, 1))
 # the interface outputs, published together as one array: the top's state, its tension, the compliance
-_IFACE = (["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "top_tension"] + [n for n, *_ in _COMPLIANCE]
-          + [n for n, *_ in _COMPLIANCE_V])
+_IFACE = list(HINGE_STATE) + ["top_tension"] + list(COMPLIANCE)
 
 
 class TendonFmuBase(TlpSlave):
@@ -57,10 +56,7 @@ class TendonFmuBase(TlpSlave):
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top (tension)")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top (+y)")
         n = self.n_nodes
-        for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
-                                        ("w", "_w", "m/s", "Vertical fluid velocity"),
-                                        ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
-                                        ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
+        for field, attr, unit, what in FLUID_FIELDS:
             self.array("node", field, attr, C.input, unit, what, np.zeros(n))
         self._iface = np.zeros(len(_IFACE))
         self._iface[0] = 470.0
@@ -78,11 +74,11 @@ class TendonFmuBase(TlpSlave):
                 self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit, what)
             else:
                 self.scalar(name, C.output, 0.0, unit, what)
-        for name, i, j, unit in _COMPLIANCE:
+        for name, i, j, unit in COMPLIANCE_POSITION:
             self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
                              f"Step compliance d hinge_{'xy'[i]} / d hinge_f{'xy'[j]}")
-        for name, i, j in _COMPLIANCE_V:
-            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), "m/(N.s)",
+        for name, i, j, unit in COMPLIANCE_VELOCITY:
+            self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit,
                              f"Step compliance d hinge_v{'xy'[i]} / d hinge_f{'xy'[j]}")
         self.array("node", "y", "_node_y", C.output, "m", "Lateral displacement", np.zeros(n))
         self.array("node", "x", "_node_x", C.output, "m", "Height above the sea floor",

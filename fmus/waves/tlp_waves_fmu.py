@@ -18,6 +18,7 @@ import numpy as np
 from pythonfmu import Fmi2Causality
 
 from fmus.common.fmi_adapter import TlpSlave
+from fmus.common.fluid_kinematics import FLUID_FIELDS
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 from fmus.waves.wave_field import WaveField
 
@@ -42,10 +43,7 @@ class TlpWaves(TlpSlave):
         self.array("station", "y", "_y", C.input, "m", "Horizontal position", np.zeros(n))
         self.scalar("eta", C.output, 0.0, "m", "Surface elevation above the MWL at y = 0")
         self.scalar("eta_rate", C.output, 0.0, "m/s", "Rate of the surface elevation at y = 0")
-        for field, attr, unit, what in (("u", "_u", "m/s", "Horizontal fluid velocity"),
-                                        ("w", "_w", "m/s", "Vertical fluid velocity"),
-                                        ("du", "_du", "m/s2", "Horizontal fluid acceleration"),
-                                        ("dw", "_dw", "m/s2", "Vertical fluid acceleration")):
+        for field, attr, unit, what in FLUID_FIELDS:
             self.array("station", field, attr, C.output, unit, what, np.zeros(n))
         self._field = None
 

@@ -1,16 +1,19 @@
-"""FMU-backed bodies for the coupling algorithms: the hull and the tendon seen through FMI only."""
+"""FMU-backed bodies for the coupling algorithms: the hull and the tendon seen through FMI only.
+
+The variable names are the joint contract's (``fmus/common/hinge.py``), the one module of ``fmus``
+the engine reads: names and units, no physics."""
 from __future__ import annotations
 
 import time
 
+from fmus.common.hinge import COMPLIANCE, HINGE_END_STATE, HINGE_FORCE, HINGE_STATE, IMPEDANCE, REACTION
 from orchestrator.engine.coupling import Body, MotionBody
 from orchestrator.engine.slave import Slave
 
 __all__ = ["FmuForceBody", "FmuMotionBody"]
 
-_MOTION = ["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"]
-_COMPLIANCE = [f"d{a}_df{b}" for a in ("x", "y") for b in ("x", "y")] + \
-              [f"dv{a}_df{b}" for a in ("x", "y") for b in ("x", "y")]
+_MOTION = list(HINGE_STATE)
+_COMPLIANCE = list(COMPLIANCE)
 
 
 class FmuForceBody(Body):
@@ -22,7 +25,7 @@ class FmuForceBody(Body):
 
     def __init__(self, slave: Slave, extra=()):
         self.slave = slave
-        self._in = slave.port(["hinge_fx", "hinge_fy"], write=True)
+        self._in = slave.port(list(HINGE_FORCE), write=True)
         self.extra = list(extra)
         self._iface = slave.port(_MOTION + _COMPLIANCE)
         self._extra_port = slave.port(self.extra) if self.extra else None
@@ -62,7 +65,7 @@ class FmuForceBody(Body):
         return out
 
 
-_IMPEDANCE = [f"df{a}_d{b}" for a in ("x", "y") for b in ("x", "y", "vx", "vy")]
+_IMPEDANCE = [n for n, *_ in IMPEDANCE]
 
 
 class FmuMotionBody(MotionBody):
@@ -70,9 +73,9 @@ class FmuMotionBody(MotionBody):
 
     def __init__(self, slave: Slave, extra=()):
         self.slave = slave
-        self._in = slave.port(["hinge_x_end", "hinge_y_end", "hinge_vx_end", "hinge_vy_end"], write=True)
+        self._in = slave.port(list(HINGE_END_STATE), write=True)
         self.extra = list(extra)
-        self._iface = slave.port(["reaction_fx", "reaction_fy"] + _IMPEDANCE)
+        self._iface = slave.port(list(REACTION) + _IMPEDANCE)
         self._extra_port = slave.port(self.extra) if self.extra else None
         self.time = 0.0
 

@@ -14,13 +14,14 @@ import tomllib
 from dataclasses import dataclass
 from importlib import resources
 
+from fmus.common.hinge import COMPLIANCE, HINGE_FORCE, HINGE_STATE
 from orchestrator.engine.slave import Slave
 
 __all__ = ["InterfaceError", "load_system_description", "expand_connections", "count_indexed", "SystemSizes",
            "check_interfaces", "connect", "HINGE_INTERFACE"]
 
-# what both bodies must offer at the hinge (fmus/common/hinge.py declares them for the FMUs)
-HINGE_INTERFACE = ("hinge_fx", "hinge_fy", "hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "dy_dfy", "dvy_dfy")
+# what both bodies must offer at the hinge
+HINGE_INTERFACE = HINGE_FORCE + HINGE_STATE + COMPLIANCE
 
 
 class InterfaceError(ValueError):

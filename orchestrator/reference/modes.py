@@ -31,7 +31,7 @@ from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 
 __all__ = ["Mode", "ModalAnalysis", "natural_modes"]
 
@@ -128,7 +128,7 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
     zero = np.zeros(N + 1)
 
     def R(z, zdd):
-        return m._residual(z, zero, zdd, node, strip, eta)[0]
+        return m.residual(z, zero, zdd, node, strip, eta)[0]
 
     R0 = R(z0, zero)
     M = np.empty((N + 1, N + 1))

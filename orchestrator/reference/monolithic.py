@@ -25,13 +25,14 @@ import math
 import numpy as np
 
 from fmus.common.checks import ModelAssumptionError
+from fmus.common.time_integration import hht_coefficients, newmark_predictor
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence, hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull
 from fmus.hull.properties import HullProperties
-from fmus.tendon.beam import BeamTendon, _band_matvec
-from fmus.tendon.interface import NodeKinematics
+from fmus.tendon.beam import BeamTendon
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.wave_field import WaveField, make_spectrum
 from orchestrator.engine.outputs import Sample
@@ -79,7 +80,7 @@ class MonolithicTLP:
 
     # ------------------------------------------------------------------ kinematics of the hinge
     def hull_coordinates(self, v, phi, vd=None, phid=0.0):
-        Ku_v = _band_matvec(self.beam._K_unit, v)
+        Ku_v = self.beam.tension_stiffness_product(v)
         q = np.array([self.l - 0.5 * v @ Ku_v, v[-1], phi])
         P = np.zeros((3, self.N + 1))
         P[0, :self.N] = -Ku_v
@@ -88,7 +89,7 @@ class MonolithicTLP:
         if vd is None:
             return q, P
         qd = P @ np.concatenate([vd, [phid]])
-        c = np.array([-(vd @ _band_matvec(self.beam._K_unit, vd)), 0.0, 0.0])
+        c = np.array([-(vd @ self.beam.tension_stiffness_product(vd)), 0.0, 0.0])
         return q, P, qd, c
 
     def sea(self, t, v, q):
@@ -115,7 +116,10 @@ class MonolithicTLP:
         return node, strip, eta
 
     # ------------------------------------------------------------------ residual
-    def _residual(self, z, zd, zdd, node, strip, eta):
+    def residual(self, z, zd, zdd, node, strip, eta):
+        """The equations of motion's residual [N, N m] at coordinates z = (v, phi), rates zd and
+        accelerations zdd, for the given node and strip kinematics and elevation eta [m]; with the
+        pieces the Newton matrix needs."""
         N = self.N
         v, phi = z[:N], z[N]
         vd, phid = zd[:N], zd[N]
@@ -123,11 +127,11 @@ class MonolithicTLP:
         Mh = self.hull.mass_matrix(q, hydrostatics(self.hull.props, q[0], q[2], eta).submerged_length)
         Qh, dQh, hs, _ = self.hull.forces(q, qd, eta, strip)
         slope = self.beam.node_slopes(v)
-        Ft, dFt = self.beam._fluid(node, 0.0, vd, slope)
+        Ft, dFt = self.beam.fluid_loads(node, 0.0, vd, slope)
         qdd = P @ zdd + c
         hinge = Mh @ qdd - Qh
         R = P.T @ hinge
-        R[:N] += self.beam.mass * zdd[:N] + _band_matvec(self.beam._K_fixed, v) - Ft
+        R[:N] += self.beam.mass * zdd[:N] + self.beam.fixed_stiffness_product(v) - Ft
         return R, (P, Mh, dQh, dFt, Qh, qdd, hs, q)
 
     def _hull_stiffness(self, q, qd, eta, strip):
@@ -137,7 +141,7 @@ class MonolithicTLP:
     def step(self):
         """Advance by one step dt."""
         N, dt, alpha = self.N, self.dt, self.alpha
-        beta, gamma = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+        beta, gamma = hht_coefficients(alpha)
         z = np.concatenate([self.v, [self.phi]])
         zd = np.concatenate([self.vd, [self.phid]])
         q0, _ = self.hull_coordinates(self.v, self.phi)
@@ -146,14 +150,13 @@ class MonolithicTLP:
             self.za = self._solve_acc(z, zd, *self._sea_now)
         node1, strip1, eta1 = self.sea(self.t + dt, self.v, q0)
         R0 = self._R0 if alpha != 0.0 else None
-        zh = z + dt * zd + dt * dt * (0.5 - beta) * self.za
-        zdh = zd + dt * (1 - gamma) * self.za
+        zh, zdh = newmark_predictor(z, zd, self.za, dt, beta, gamma)
         a = self.za.copy()
         Kh = None
         for it in range(12):
             z1 = zh + beta * dt * dt * a
             zd1 = zdh + gamma * dt * a
-            R, (P, Mh, dQh, dFt, Qh, qdd, hs, q) = self._residual(z1, zd1, a, node1, strip1, eta1)
+            R, (P, Mh, dQh, dFt, Qh, qdd, hs, q) = self.residual(z1, zd1, a, node1, strip1, eta1)
             # HHT: (1 + alpha) of the forces at the new time, alpha of the old; the inertia in full
             Rt = R if alpha == 0.0 else R - alpha * (R - self._inertia(a, P, Mh)) + alpha * (R0 - self._inertia_prev)
             if Kh is None:
@@ -174,7 +177,7 @@ class MonolithicTLP:
                 break
         z1 = zh + beta * dt * dt * a
         zd1 = zdh + gamma * dt * a
-        R1, (P, Mh, _, _, Qh, qdd, hs, q) = self._residual(z1, zd1, a, node1, strip1, eta1)
+        R1, (P, Mh, _, _, Qh, qdd, hs, q) = self.residual(z1, zd1, a, node1, strip1, eta1)
         self._inertia_prev = self._inertia(a, P, Mh)
         self._R0 = R1 + 0.0
         self._sea_now = (node1, strip1, eta1)
@@ -200,11 +203,11 @@ class MonolithicTLP:
     def _solve_acc(self, z, zd, node, strip, eta):
         N = self.N
         zero = np.zeros(N + 1)
-        R0, (P, Mh, *_rest) = self._residual(z, zd, zero, node, strip, eta)
+        R0, (P, Mh, *_rest) = self.residual(z, zd, zero, node, strip, eta)
         A = P.T @ Mh @ P
         A[:N, :N] += np.diag(self.beam.mass)
         acc = np.linalg.solve(A, -R0)
-        R, (P, Mh, *_r) = self._residual(z, zd, acc, node, strip, eta)
+        R, (P, Mh, *_r) = self.residual(z, zd, acc, node, strip, eta)
         self._inertia_prev = self._inertia(acc, P, Mh)
         self._R0 = R
         return acc

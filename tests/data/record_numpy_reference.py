@@ -19,7 +19,7 @@ from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 from fmus.tendon.beam import BeamTendon
-from fmus.tendon.interface import NodeKinematics
+from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.wave_field import WaveField, make_spectrum
 
