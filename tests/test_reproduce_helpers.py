@@ -9,7 +9,7 @@ from scipy.integrate import quad
 from fmus.hull.equilibrium import pitch_stiffness
 from fmus.hull.properties import HullProperties
 from fmus.waves.wave_field import make_spectrum
-from orchestrator.campaigns.reproduce import hull_to_tendon_inertia_load, pm_band, upright_volume_factor
+from orchestrator.campaigns.reproduction import hull_to_tendon_inertia_load, pm_band, upright_volume_factor
 
 
 def test_hull_to_tendon_load_ratio_is_the_ratio_of_depth_integrals():

@@ -73,7 +73,7 @@ def _cmd_modes(args) -> int:
 def _cmd_reproduce(args) -> int:
     from pathlib import Path
 
-    from orchestrator.campaigns.reproduce import reproduce
+    from orchestrator.campaigns.reproduction import reproduce
 
     out = Path(args.out or ("results/reproduce-quick" if args.quick else "results/reproduce"))
     reproduce(out, quick=args.quick, jobs=args.jobs, study=args.study,

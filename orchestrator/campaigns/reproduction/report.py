@@ -1,0 +1,188 @@
+"""The reproduction's report: its tables, ``statistics.csv``, and ``report.md`` / ``report.html`` from one
+list of blocks (:class:`Doc`)."""
+from __future__ import annotations
+
+import csv
+import html
+import math
+import platform
+import time
+from pathlib import Path
+
+from orchestrator.campaigns.reproduction.analysis import QUANT, mode_vs_psd
+from orchestrator.campaigns.reproduction.claims import fmt
+from orchestrator.campaigns.reproduction.paper import JUDGE
+
+__all__ = ["Doc", "verdict", "mode_table", "statistics_rows", "write_statistics", "write_report"]
+
+
+class Doc:
+    """Blocks rendered both to Markdown and to HTML."""
+
+    def __init__(self):
+        self.blocks = []
+
+    def h(self, level, text):
+        self.blocks.append(("h", level, text))
+
+    def p(self, text):
+        self.blocks.append(("p", text))
+
+    def table(self, header, rows):
+        self.blocks.append(("table", header, rows))
+
+    def img(self, path, caption):
+        self.blocks.append(("img", path, caption))
+
+    def markdown(self) -> str:
+        out = []
+        for b in self.blocks:
+            if b[0] == "h":
+                out.append("#" * b[1] + " " + b[2])
+            elif b[0] == "p":
+                out.append(b[1])
+            elif b[0] == "table":
+                out.append("| " + " | ".join(b[1]) + " |")
+                out.append("|" + "---|" * len(b[1]))
+                out += ["| " + " | ".join(str(c).replace("|", "/") for c in r) + " |" for r in b[2]]
+            elif b[0] == "img":
+                out.append(f"![{b[2]}]({b[1]})\n\n*{b[2]}*")
+            out.append("")
+        return "\n".join(out)
+
+    def html(self, title) -> str:
+        e = html.escape
+        out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{e(title)}</title>",
+               "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
+               "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 6px}"
+               "img{max-width:100%}</style></head><body>"]
+        for b in self.blocks:
+            if b[0] == "h":
+                out.append(f"<h{b[1]}>{e(b[2])}</h{b[1]}>")
+            elif b[0] == "p":
+                out.append(f"<p>{e(b[1])}</p>")
+            elif b[0] == "table":
+                out.append("<table><tr>" + "".join(f"<th>{e(c)}</th>" for c in b[1]) + "</tr>")
+                out += ["<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in b[2]]
+                out.append("</table>")
+            elif b[0] == "img":
+                out.append(f"<figure><img src='{e(b[1])}' alt='{e(b[2])}'><figcaption>{e(b[2])}</figcaption></figure>")
+        out.append("</body></html>")
+        return "\n".join(out)
+
+
+def verdict(h):
+    return "yes" if h is True else "no" if h is False else "n/a"
+
+
+
+def mode_table(cases: list, an: dict, modes: dict) -> list[dict]:
+    """The dominant surge and pitch modes of each case and tendon against their free-vibration PSD peaks."""
+    mode_rows = []
+    for case in cases:
+        for model in ("beam", "spring"):
+            free = an.get(f"{case}-free-{model}")
+            for kind, col in (("surge", "hull_surge_m"), ("pitch", "hull_pitch_rad")):
+                row = mode_vs_psd(modes[(case, model)], free, kind, col)
+                mode_rows.append({"case": case, "tendon": model, "quantity": kind, **row})
+    return mode_rows
+
+
+def statistics_rows(an: dict) -> list[dict]:
+    """One row per run and quantity: the statistics over the analysis window and the PSD peaks."""
+    stat_rows = []
+    for key, a in an.items():
+        for col in QUANT + ["top_tension_N"]:
+            s = a["stats"].get(col)
+            if s:
+                stat_rows.append({"run": key, "status": a["status"], "end_time_s": a["end_time_s"],
+                                  "window_start_s": a["window"][0], "window_end_s": a["window"][1],
+                                  "quantity": col, **s,
+                                  "psd_peaks_hz": " ".join(f"{f:.4g}" for f in a["peaks"][col][:4])})
+    return stat_rows
+
+
+def write_statistics(path: Path, stat_rows: list[dict]) -> None:
+    with open(path, "w", newline="") as f:
+        if stat_rows:
+            w = csv.DictWriter(f, fieldnames=list(stat_rows[0]))
+            w.writeheader()
+            w.writerows(stat_rows)
+
+
+
+def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: list, an: dict, modes: dict,
+                 cases: list, paths: dict, t_start: float) -> int:
+    """``out/report.md`` and ``out/report.html``; returns how many claims hold."""
+    settings = st.settings
+    doc = Doc()
+    doc.h(1, f"Reproduction of Adrezin & Benaroya (1999){' - quick run' if quick else ''}")
+    n_ok = sum(1 for c in claims if c["holds"] is True)
+    doc.p(f"{len(st.runs)} co-simulations of the study '{st.name}' ({st.description}); {n_ok} of "
+          f"{len(claims)} claims hold by the thresholds below. Every number here was computed by "
+          f"`tlp-cosim reproduce{' --quick' if quick else ''}` from the runs in `runs/`; "
+          f"generated {time.strftime('%Y-%m-%d %H:%M:%S')} on {platform.node()} "
+          f"(Python {platform.python_version()}), {time.perf_counter() - t_start:.0f} s wall.")
+    doc.h(2, "The paper's claims")
+    doc.table(["#", "claim", "paper", "ours", "holds", "why the numbers differ or agree"],
+              [[c["claim"], c["statement"], c["paper"], c["ours"], verdict(c["holds"]), c["explanation"]]
+               for c in claims])
+    doc.p("Thresholds: " + "; ".join(f"{k} = {v}" for k, v in JUDGE.items()) + ".")
+    doc.h(2, "What the paper leaves out, and what we chose")
+    doc.p(f"Free vibrations start from a hinge surge of {st.free_offset:g} m with the tendon in its static "
+          f"shape and the hull at its pitch equilibrium, in still water, and last {settings['free_duration']:g} s; "
+          f"random seas last {settings['waves_duration']:g} s (Pierson-Moskowitz, Borgman's method with "
+          f"{st.runs[0].scenario['waves']['n_components']} components, seed {st.runs[0].scenario['waves']['seed']}, "
+          f"wave ramp {st.runs[0].scenario['waves']['ramp_time']:g} s), of which the first "
+          f"{settings['transient']:g} s are cut before statistics. Tendon of "
+          f"{st.runs[0].scenario['build']['tendon_nodes']} segments, macro step "
+          f"{st.runs[0].scenario['run']['macro_step']:g} s, FMU substep {st.runs[0].scenario['hull']['max_substep']:g} s, "
+          "no structural damping (the only damping is the Morison drag and HHT-alpha = -0.05 in the hull). "
+          f"PSDs: Welch, Hann window, 50 % overlap, segments of {settings['psd_segment']:g} s for random seas; "
+          "a single Hann segment over the whole record for free vibrations. The paper's misprints and our "
+          "readings of them: docs/model-decisions.md.")
+    doc.h(2, "Static equilibrium")
+    doc.table(["case", "pitch [rad]", "pitch [deg]", "top tension [N]", "pitch stiffness [N m/rad]",
+               "volume factor for upright"],
+              [[c, f"{e['pitch_rad']:.4f}", f"{math.degrees(e['pitch_rad']):.2f}", f"{e['tension_N']:.4g}",
+                f"{e['pitch_stiffness_Nm_rad']:.4g}", fmt(e["upright_volume_factor"], 4)] for c, e in eq.items()])
+    doc.h(2, "Natural frequencies: linearised modes against free-vibration PSD peaks")
+    doc.p("`tlp-cosim modes` linearises the coupled system about its static equilibrium; the dominant "
+          "surge (pitch) mode is the one with the largest share of the static surge (pitch) response. "
+          "It agrees when the nearest PSD peak of the free vibration is within the PSD's resolution df.")
+    doc.table(["case", "tendon", "quantity", "mode [Hz]", "PSD peak [Hz]", "df [Hz]", "agrees", "note"],
+              [[r["case"], r["tendon"], r["quantity"], f"{r['mode_hz']:.4g}", fmt(r["psd_peak_hz"], 4),
+                fmt(r["df_hz"], 3), verdict(r["agrees"]), r["note"]] for r in mode_rows])
+    for c in cases:
+        m = modes[(c, "beam")]
+        doc.p(f"{c}, beam tendon, first modes: " + "; ".join(f"{x.frequency_hz:.4f} Hz ({x.label})" for x in m.modes[:6]))
+        doc.img(f"figures/{paths['modes'][c].name}", f"{c}: first tendon mode shapes")
+    doc.h(2, "Runs and response statistics")
+    rows = []
+    for key, a in an.items():
+        s = a["stats"]
+        rows.append([key, a["status"], f"{a['end_time_s']:g}", f"{a['wall_time_s']:.0f}",
+                     fmt(s.get("hull_surge_m", {}).get("std", math.nan)),
+                     fmt(s.get("hull_surge_m", {}).get("max_abs_deviation", math.nan)),
+                     fmt(s.get("hull_surge_m", {}).get("significant_response", math.nan)),
+                     fmt(s.get("hull_pitch_rad", {}).get("mean", math.nan)),
+                     fmt(s.get("hull_pitch_rad", {}).get("std", math.nan)),
+                     fmt(s.get("tendon_surge_282m_m", {}).get("std", math.nan)),
+                     fmt(a["peaks"].get("hull_surge_m", [])[:3], 3)])
+    doc.table(["run", "status", "end [s]", "wall [s]", "surge std [m]", "surge max dev [m]",
+               "surge 4 std [m]", "pitch mean [rad]", "pitch std [rad]", "tendon 282 m std [m]",
+               "surge PSD peaks [Hz]"], rows)
+    failed = [a for a in an.values() if a["status"] != "completed"]
+    for a in failed:
+        doc.p(f"{a['key']} stopped at t = {a['end_time_s']:g} s: {' '.join(a['message'].split())[:400]}")
+    doc.p("All statistics per run and quantity: statistics.csv; every run's time series: runs/<run>/timeseries.csv.")
+    doc.h(2, "Figures")
+    for key, pth in paths['runs'].items():
+        doc.img(f"figures/{pth.name}", f"{key}: time histories and PSDs (dashed: natural frequencies)")
+    for rid, pth in paths['overlays'].items():
+        doc.img(f"figures/{pth.name}", f"{rid}: beam vs massless spring, hull surge")
+    for key, pth in paths['shapes'].items():
+        doc.img(f"figures/{pth.name}", f"{key}: tendon deflected shape")
+    (out / "report.md").write_text(doc.markdown())
+    (out / "report.html").write_text(doc.html("Reproduction of Adrezin & Benaroya (1999)"))
+    return n_ok
