@@ -1,4 +1,4 @@
 """``python -m orchestrator``: the same command line as ``tlp-cosim``."""
-from orchestrator.app.cli import entry
+from orchestrator.cli import entry
 
 entry()

@@ -64,7 +64,7 @@ def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_pat
 
 
 def _start(out, seeds, workers, fmu_dir):
-    cmd = [sys.executable, "-m", "orchestrator.app.cli", "ensemble", "case1", "--seeds", seeds, "--duration", str(T),
+    cmd = [sys.executable, "-m", "orchestrator.cli", "ensemble", "case1", "--seeds", seeds, "--duration", str(T),
            "--transient", str(TRANSIENT), "--workers", str(workers), "--fmu-dir", str(fmu_dir), "--out", str(out)]
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             cwd=Path(__file__).parents[1])
@@ -154,5 +154,5 @@ def test_grid_parsing_and_bad_input():
         parse_list("1,x", int)
     with pytest.raises(ValueError, match="repeats"):
         expand(base(), [1, 1])
-    from orchestrator.app.cli import main
+    from orchestrator.cli import main
     assert main(["ensemble", "case1", "--seeds", "3-1"]) == 2

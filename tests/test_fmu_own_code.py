@@ -16,7 +16,7 @@ import fmus.hull.properties
 import fmus.tendon.beam
 import fmus.waves.wave_field
 from orchestrator.app import build as _build
-from orchestrator.app import cli
+from orchestrator import cli
 from orchestrator.app.runner import FmuMismatchError, fmu_paths, run_scenario
 from orchestrator.app.scenario import load_scenario
 

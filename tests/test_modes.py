@@ -7,7 +7,7 @@ import pytest
 
 from fmus.tendon.beam import BeamTendon
 from fmus.tendon.properties import TendonProperties
-from orchestrator.app.cli import main
+from orchestrator.cli import main
 from orchestrator.reference.modes import natural_modes
 from orchestrator.reference.monolithic import MonolithicTLP
 from orchestrator.analysis.response_statistics import peak_frequencies, welch_psd

@@ -218,7 +218,7 @@ def test_failed_run_keeps_its_rows_and_says_where(fmu_dir, tmp_path):
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "orchestrator.app.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *args], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from orchestrator.app.cli import main
+from orchestrator.cli import main
 from orchestrator.campaigns.study import load_study
 
 # one process runs the whole module: the quick reproduction is made once

@@ -12,10 +12,10 @@ from orchestrator.engine.cosimulation import CoSimulation
 from orchestrator.engine.observers import ProgressObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import columns
 from orchestrator.engine.run_loop import RunResult, run_loop
+from orchestrator.engine.system import fmu_paths
 
 __all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError"]
 
-_FILES = {"waves": "TlpWaves.fmu", "hull": "TlpHull.fmu", "beam": "TlpTendonBeam.fmu", "spring": "TlpTendonSpring.fmu"}
 
 
 def build_dir_for(config: _build.BuildConfig, base: Path = Path("build")) -> Path:
@@ -31,15 +31,6 @@ def ensure_fmus(config: _build.BuildConfig, base: Path = Path("build"), log=prin
         log(f"building FMUs for {config.tendon_nodes} tendon nodes and {config.hull_strips} hull strips in {out}")
         _build.build_all(out, config, log=log)
     return out
-
-
-def fmu_paths(fmu_dir: Path, tendon_model: str) -> dict:
-    d = Path(fmu_dir)
-    paths = {"waves": d / _FILES["waves"], "hull": d / _FILES["hull"], "tendon": d / _FILES[tendon_model]}
-    for k, p in paths.items():
-        if not p.is_file():
-            raise FileNotFoundError(f"{k} FMU not found: {p} (build it with 'tlp-cosim build --out {d}')")
-    return paths
 
 
 class FmuMismatchError(ValueError):

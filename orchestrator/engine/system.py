@@ -13,15 +13,21 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
+from pathlib import Path
 
 from fmus.common.hinge import COMPLIANCE, HINGE_FORCE, HINGE_STATE
 from orchestrator.engine.slave import Slave
 
 __all__ = ["InterfaceError", "load_system_description", "expand_connections", "count_indexed", "SystemSizes",
-           "check_interfaces", "connect", "HINGE_INTERFACE"]
+           "check_interfaces", "connect", "HINGE_INTERFACE", "FMU_FILES", "fmu_paths"]
 
 # what both bodies must offer at the hinge
 HINGE_INTERFACE = HINGE_FORCE + HINGE_STATE + COMPLIANCE
+
+
+# the FMU files of one system in one folder, as ``tlp-cosim build`` writes them
+FMU_FILES = {"waves": "TlpWaves.fmu", "hull": "TlpHull.fmu", "beam": "TlpTendonBeam.fmu",
+             "spring": "TlpTendonSpring.fmu"}
 
 
 class InterfaceError(ValueError):
@@ -110,3 +116,12 @@ def connect(slaves: dict, pairs, skip=lambda fmu: False) -> dict:
         g[0].append(ss.variables[sv].valueReference)
         g[1].append(ds.variables[dv].valueReference)
     return {k: (slaves[k[0]], v[0], slaves[k[1]], v[1]) for k, v in groups.items()}
+
+
+def fmu_paths(fmu_dir: Path, tendon_model: str) -> dict:
+    d = Path(fmu_dir)
+    paths = {"waves": d / FMU_FILES["waves"], "hull": d / FMU_FILES["hull"], "tendon": d / FMU_FILES[tendon_model]}
+    for k, p in paths.items():
+        if not p.is_file():
+            raise FileNotFoundError(f"{k} FMU not found: {p} (build it with 'tlp-cosim build --out {d}')")
+    return paths

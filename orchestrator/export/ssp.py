@@ -54,8 +54,8 @@ def _q(prefix, tag):
 def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
     """Initialise the system once, as our master does for the explicit exchange, and return (values
     per component {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
-    from orchestrator.app.runner import fmu_paths
     from orchestrator.engine.cosimulation import FmuSystem
+    from orchestrator.engine.system import fmu_paths
     sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
     fmus = FmuSystem(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), hold=step / 2)
     try:
