@@ -41,7 +41,10 @@ impedance come from the same consistent tangent. A substep whose Newton
 iteration ends above ``newton_tol`` after ``max_newton`` passes is counted
 (``newton_unconverged``), and when its last update is above
 ``newton_fail_tol`` the step raises ``ConvergenceError`` instead of going on.
-The step runs as one compiled kernel (``hull_step``, numba). It is implicit and
+The step runs as one compiled kernel (``hull_step``, numba), which calls each
+hinge mode's strategies (``fmus/hull/hinge_modes.py``: start, update,
+sensitivities, reaction) and the Newmark/HHT predictor
+(``fmus/common/time_integration.py``). It is implicit and
 unconditionally stable, second order, and damps the components far above
 the step's resolution (spectral radius (1 + alpha)/(1 - alpha) at infinite
 frequency, 0.905 for the default alpha = -0.05): the free hull of Case 1
@@ -55,19 +58,21 @@ import math
 import numpy as np
 
 from fmus.common.checks import ConvergenceError, ModelAssumptionError, check_choice
+from fmus.common.hinge import StepCompliance
 from fmus.common.jit import kernel
 from fmus.common.time_integration import hht_coefficients, newmark_predictor
+from fmus.hull.hinge_modes import (FIXED, FREE, HINGE_MODES, PRESCRIBED, fixed_reaction, fixed_start,
+                                   free_sensitivities, free_start, free_update, pitch_update, prescribed_path,
+                                   prescribed_reaction, prescribed_sensitivities, prescribed_start)
 from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
                                    strip_positions)
 from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics, submergence_code
 from fmus.hull.properties import HullProperties
-from fmus.common.hinge import StepCompliance
+from fmus.hull.small_linalg import matmul
 
 __all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "kernel_parameters",
            "HINGE_MODES"]
 
-HINGE_MODES = ("free", "fixed", "prescribed")
-_FREE, _FIXED, _PRESCRIBED = 0, 1, 2
 
 # layout of the parameter vector the kernels take (kernel_parameters)
 _M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH = range(14)
@@ -160,101 +165,6 @@ def hull_mass(hp, q, L, Mm):
 
 
 @kernel
-def _hermite(s, H, h):
-    """Cubic Hermite basis on [0, 1] and its first two time derivatives (step H) into h (3 x 4):
-    rows value, rate, accel; columns the weights of (x0, v0, x1, v1)."""
-    h[0, 0] = 2 * s**3 - 3 * s**2 + 1
-    h[0, 1] = (s**3 - 2 * s**2 + s) * H
-    h[0, 2] = -2 * s**3 + 3 * s**2
-    h[0, 3] = (s**3 - s**2) * H
-    h[1, 0] = (6 * s**2 - 6 * s) / H
-    h[1, 1] = 3 * s**2 - 4 * s + 1
-    h[1, 2] = (-6 * s**2 + 6 * s) / H
-    h[1, 3] = 3 * s**2 - 2 * s
-    h[2, 0] = (12 * s - 6) / H**2
-    h[2, 1] = (6 * s - 4) / H
-    h[2, 2] = (-12 * s + 6) / H**2
-    h[2, 3] = (6 * s - 2) / H
-
-
-@kernel
-def _lu3(A):
-    """LU factors of a 3 x 3 matrix with partial pivoting: (LU in one array, row permutation)."""
-    M = A.copy()
-    perm = np.arange(3)
-    for col in range(3):
-        piv = col
-        for i in range(col + 1, 3):
-            if abs(M[i, col]) > abs(M[piv, col]):
-                piv = i
-        if piv != col:
-            for j in range(3):
-                M[col, j], M[piv, j] = M[piv, j], M[col, j]
-            perm[col], perm[piv] = perm[piv], perm[col]
-        for i in range(col + 1, 3):
-            M[i, col] /= M[col, col]
-            for j in range(col + 1, 3):
-                M[i, j] -= M[i, col] * M[col, j]
-    return M, perm
-
-
-@kernel
-def _lu3_solve(M, perm, b, x):
-    """x = A^-1 b from the factors of ``_lu3``; b and x of shape (3, k)."""
-    for c in range(b.shape[1]):
-        y0 = b[perm[0], c]
-        y1 = b[perm[1], c] - M[1, 0] * y0
-        y2 = b[perm[2], c] - M[2, 0] * y0 - M[2, 1] * y1
-        x2 = y2 / M[2, 2]
-        x1 = (y1 - M[1, 2] * x2) / M[1, 1]
-        x[0, c] = (y0 - M[0, 1] * x1 - M[0, 2] * x2) / M[0, 0]
-        x[1, c] = x1
-        x[2, c] = x2
-
-
-@kernel
-def _solve3v(A, b, x):
-    """x = A^-1 b, A 3 x 3, b and x of shape (3,)."""
-    M, perm = _lu3(A)
-    out = np.empty((3, 1))
-    _lu3_solve(M, perm, b.reshape(3, 1), out)
-    x[0], x[1], x[2] = out[0, 0], out[1, 0], out[2, 0]
-
-
-@kernel
-def _solve3m(A, b, x):
-    """x = A^-1 b, A 3 x 3, b and x of shape (3, k)."""
-    M, perm = _lu3(A)
-    _lu3_solve(M, perm, b, x)
-
-
-@kernel
-def _dot(a, b):
-    """a . b for short vectors (numba's ``@`` calls BLAS, whose overhead dwarfs a 3- or 4-term sum)."""
-    acc = 0.0
-    for i in range(a.size):
-        acc += a[i] * b[i]
-    return acc
-
-
-@kernel
-def _matmul(A, B):
-    """A @ B for small matrices (or B a vector), by loops."""
-    if B.ndim == 1:
-        out = np.zeros(A.shape[0])
-        for i in range(A.shape[0]):
-            for k in range(A.shape[1]):
-                out[i] += A[i, k] * B[k]
-        return out
-    out2 = np.zeros((A.shape[0], B.shape[1]))
-    for i in range(A.shape[0]):
-        for k in range(A.shape[1]):
-            for j in range(B.shape[1]):
-                out2[i, j] += A[i, k] * B[k, j]
-    return out2
-
-
-@kernel
 def _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1):
     """Newmark's update q1 = qh + cq a1, qd1 = qdh + cv a1 (cq = beta dt^2, cv = gamma dt); with a
     prescribed hinge its coordinates, rates and accelerations are the path's."""
@@ -301,14 +211,14 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     beta, gamma = hht_coefficients(alpha)
     dt = dt_macro / n_sub
     cq, cv = beta * dt * dt, gamma * dt
-    prescribed = mode == _PRESCRIBED
+    prescribed = mode == PRESCRIBED
     n = u.size
     ut, wt, dut, dwt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     Q0, Qf, C, K, Kf = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
     Mm = np.empty((3, 3))
     q, qd = q0.copy(), qd0.copy()
     Qh = np.zeros(3)
-    if mode == _FREE:
+    if mode == FREE:
         Qh[0] = -f[0]
         Qh[1] = -f[1]
     B = np.zeros((3, 2))
@@ -321,40 +231,21 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     _kin_at(0.0, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt)
     L0 = hull_forces(hp, q, qd, eta0, ut, wt, dut, dwt, Q0, Qf, C, K, Kf)[0]
     hull_mass(hp, q, L0, Mm)
-    # consistent start acceleration for this step's force (or hinge path)
+    # free: the state's sensitivity to the hinge force; prescribed: the pitch's to the end state (4
+    # columns), and the impulse with its derivative
     a = np.zeros(3)
-    if mode == _PRESCRIBED:
-        _hermite(0.0, dt_macro, hb)
-        a[0] = _dot(path[0], hb[2])
-        a[1] = _dot(path[1], hb[2])
-        a[2] = (Q0[2] - (Mm[2, 0] * a[0] + Mm[2, 1] * a[1])) / Mm[2, 2]
-    elif mode == _FREE:
-        _solve3v(Mm, Q0 + Qh, a)
-    else:
-        a[2] = (Q0[2] + Qh[2]) / Mm[2, 2]
     sq, sp, sa = np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((3, 2))
-    if mode == _FREE:
-        _solve3m(Mm, B, sa)
-    # prescribed: sensitivities of the pitch to the end state (4 columns), and of the mean reaction
     sphi, sphid, sphia = np.zeros(4), np.zeros(4), np.zeros(4)
     impulse = np.zeros(2)
     dimpulse = np.zeros((2, 4))
     dq, dqd, dqa = np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((3, 4))
-    if mode == _PRESCRIBED:
-        react0 = _matmul(Mm, a) - Q0
-        impulse[0] = 0.5 * dt * react0[0]
-        impulse[1] = 0.5 * dt * react0[1]
-        # at the start the hinge position and velocity are given, but its acceleration on the cubic
-        # (and so the consistent pitch acceleration) depends on the end state
-        dqa[0, 0], dqa[0, 2] = hb[2, 2], hb[2, 3]
-        dqa[1, 1], dqa[1, 3] = hb[2, 2], hb[2, 3]
-        for j in range(4):
-            sphia[j] = -(Mm[2, 0] * dqa[0, j] + Mm[2, 1] * dqa[1, j]) / Mm[2, 2]
-            dqa[2, j] = sphia[j]
-        mq = _matmul(Mm, dqa)
-        for j in range(4):
-            dimpulse[0, j] = 0.5 * dt * mq[0, j]
-            dimpulse[1, j] = 0.5 * dt * mq[1, j]
+    # the consistent start acceleration for this step's force (or hinge path)
+    if mode == FREE:
+        free_start(Mm, Q0, Qh, B, a, sa)
+    elif mode == PRESCRIBED:
+        prescribed_start(Mm, Q0, path, hb, dt, dt_macro, a, impulse, dimpulse, sphia, dqa)
+    else:
+        fixed_start(Mm, Q0, Qh, a)
     Qn = Q0 + Qh
     Q1, M1, J, R, da = np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.zeros(3)
     q1, qd1 = np.empty(3), np.empty(3)
@@ -367,28 +258,22 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         _kin_at(tau, u, w, du, dw, ddu, ddw, ut, wt, dut, dwt)
         qh, qdh = newmark_predictor(q, qd, a, dt, beta, gamma)
         a1 = a.copy()
-        if mode == _PRESCRIBED:
-            _hermite(tau / dt_macro, dt_macro, hb)
-            for i in range(2):
-                xh[i] = _dot(path[i], hb[0])
-                vh[i] = _dot(path[i], hb[1])
-                ah[i] = _dot(path[i], hb[2])
+        if prescribed:
+            prescribed_path(path, hb, tau, dt_macro, xh, vh, ah)
         converged = False
         rel = 0.0
         for _ in range(max_newton):
             _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1)
             L1 = hull_forces(hp, q1, qd1, eta1, ut, wt, dut, dwt, Q1, Qf, C, K, Kf)[0]
             hull_mass(hp, q1, L1, M1)
-            ma1 = _matmul(M1, a1)
+            ma1 = matmul(M1, a1)
             for i in range(3):
                 R[i] = ma1[i] - (1 + alpha) * (Q1[i] + Qh[i]) + alpha * Qn[i]
             _newton_matrix(M1, K, C, alpha, cq, cv, J)
-            if mode == _FREE:
-                _solve3v(J, -R, da)
+            if mode == FREE:
+                free_update(J, R, da)
             else:
-                da[0] = 0.0
-                da[1] = 0.0
-                da[2] = -R[2] / J[2, 2]
+                pitch_update(J, R, da)
             for i in range(3):
                 a1[i] += da[i]
             dmax = max(abs(da[0]), abs(da[1]), abs(da[2]))
@@ -407,44 +292,11 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         hull_mass(hp, q1, L1, M1)
         Cn = -C
         _newton_matrix(M1, K, C, alpha, cq, cv, J)
-        if mode == _FREE:
-            sqh, sph = newmark_predictor(sq, sp, sa, dt, beta, gamma)
-            rhs = B - (1 + alpha) * (_matmul(K, sqh) + _matmul(Cn, sph)) + alpha * (_matmul(K, sq) + _matmul(Cn, sp))
-            _solve3m(J, rhs, sa)
-            sq = sqh + cq * sa
-            sp = sph + cv * sa
-        elif mode == _PRESCRIBED:
-            # d(hinge path)/d(end state) at tau: X depends on (x1, v1) of X, Y on those of Y
-            for i in range(2):
-                dq[i, :] = 0.0
-                dqd[i, :] = 0.0
-                dqa[i, :] = 0.0
-            for i in range(2):
-                dq[i, i], dq[i, i + 2] = hb[0, 2], hb[0, 3]
-                dqd[i, i], dqd[i, i + 2] = hb[1, 2], hb[1, 3]
-                dqa[i, i], dqa[i, i + 2] = hb[2, 2], hb[2, 3]
-            sphh, sphdh = newmark_predictor(sphi, sphid, sphia, dt, beta, gamma)
-            # pitch row of the linearised residual, with the hinge terms moved to the right
-            for j in range(4):
-                dq[2, j], dqd[2, j] = sphh[j], sphdh[j]
-            for j in range(4):
-                rj = -(M1[2, 0] * dqa[0, j] + M1[2, 1] * dqa[1, j])
-                kq = 0.0
-                for i in range(3):
-                    kq += K[2, i] * dq[i, j] + Cn[2, i] * dqd[i, j]
-                sphia[j] = (rj - (1 + alpha) * kq) / J[2, 2]
-            sphi = sphh + cq * sphia
-            sphid = sphdh + cv * sphia
-            for j in range(4):
-                dq[2, j], dqd[2, j], dqa[2, j] = sphi[j], sphid[j], sphia[j]
-            react = _matmul(M1, a1) - Q1
-            wgt = 0.5 * dt if k == n_sub - 1 else dt
-            impulse[0] += wgt * react[0]
-            impulse[1] += wgt * react[1]
-            dreact = _matmul(M1, dqa) + _matmul(K, dq) + _matmul(Cn, dqd)
-            for j in range(4):
-                dimpulse[0, j] += wgt * dreact[0, j]
-                dimpulse[1, j] += wgt * dreact[1, j]
+        if mode == FREE:
+            sq, sp = free_sensitivities(sq, sp, sa, K, Cn, B, J, alpha, dt, beta, gamma, cq, cv)
+        elif mode == PRESCRIBED:
+            sphi, sphid = prescribed_sensitivities(k == n_sub - 1, hb, dq, dqd, dqa, sphi, sphid, sphia, M1, K, Cn,
+                                                   J, a1, Q1, alpha, dt, beta, gamma, cq, cv, impulse, dimpulse)
         for i in range(3):
             Qn[i] = Q1[i] + Qh[i]
         q, qd, a = q1.copy(), qd1.copy(), a1.copy()
@@ -458,16 +310,10 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     for i in range(3):
         end_eval[3 + i] = Q1[i]
         end_eval[6 + i] = Qf[i]
-    if mode == _FIXED:
-        # the hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R
-        Rh = _matmul(M_end, a) - Q1
-        reaction[0], reaction[1] = -Rh[0], -Rh[1]
-    elif mode == _PRESCRIBED:
-        # reaction on the hull R = M a - Q; the force on the tendon is -R, averaged over the step
-        reaction[0], reaction[1] = -impulse[0] / dt_macro, -impulse[1] / dt_macro
-        for i in range(2):
-            for j in range(4):
-                impedance[i, j] = -dimpulse[i, j] / dt_macro
+    if mode == FIXED:
+        fixed_reaction(M_end, a, Q1, reaction)
+    elif mode == PRESCRIBED:
+        prescribed_reaction(impulse, dimpulse, dt_macro, reaction, impedance)
     else:
         reaction[0], reaction[1] = f[0], f[1]
     for i in range(2):
@@ -593,7 +439,7 @@ class RigidHull:
         p = self.props
         sea = sea if sea is not None else SeaAtHull(n_strips=p.n_strips)
         n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
-        f = np.array([float(top_force[0]), float(top_force[1])]) if self._mode == _FREE else np.zeros(2)
+        f = np.array([float(top_force[0]), float(top_force[1])]) if self._mode == FREE else np.zeros(2)
         ends = np.zeros(4) if hinge_end is None else np.array(hinge_end, dtype=float)
         q, qd, a = np.empty(3), np.empty(3), np.empty(3)
         reaction, impedance = np.zeros(2), np.zeros((2, 4))
@@ -621,8 +467,8 @@ class RigidHull:
         self.end_strips = (sx, sy)
         self.t = t1
         self.reaction = reaction
-        self.top_force = reaction if self._mode != _FREE else f
-        if self._mode == _PRESCRIBED:
+        self.top_force = reaction if self._mode != FREE else f
+        if self._mode == PRESCRIBED:
             self.impedance = impedance
         self.compliance = StepCompliance(position=sq, velocity=sp)
         return self.compliance
