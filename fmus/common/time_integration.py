@@ -13,11 +13,11 @@ and corrects with the new accelerations a: ``q1 = q_h + beta dt^2 a``,
 ``q1' = q'_h + gamma dt a``; the residual is the equation of motion with
 (1 + alpha) of the forces at the new time and alpha of the old.
 
-Users: the hull's kernel (``fmus/hull/pitch_dynamics.py``) and the monolithic
-reference (``orchestrator/reference/monolithic.py``) call these; the beam
-tendon's kernel (``fmus/tendon/beam.py``) runs the trapezoidal case fused,
-node by node, into its banded Newton loop, where a call per node would cost
-more than the update.
+Users: the hull's kernel (``fmus/hull/pitch_dynamics.py``, ``hinge_modes.py``)
+and the monolithic reference (``orchestrator/reference/monolithic.py``) call
+these; the beam tendon's kernel (``fmus/tendon/beam.py``) takes
+``TRAPEZOIDAL`` and runs the update fused, node by node, into its banded
+Newton loop, where a call per node would cost more than the update.
 """
 from __future__ import annotations
 

@@ -50,6 +50,7 @@ from scipy.linalg import solve_banded
 
 from fmus.common.checks import ConvergenceError, ModelAssumptionError
 from fmus.common.jit import kernel
+from fmus.common.time_integration import TRAPEZOIDAL
 from fmus.common.morison import morison_constants, morison_normal, morison_point
 from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.common.hinge import StepCompliance
@@ -154,7 +155,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     N = v0.size
     dt = dt_macro / n_sub
     K = fx * K_unit + K_fixed
-    beta = rayleigh_beta
+    rb = rayleigh_beta
     M = mass
     v, vt = v0.copy(), vt0.copy()
     slope = np.empty(N)
@@ -166,7 +167,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     for i in range(N):
         f, dfdv, _ = morison_point(u[i], w[i], du[i], dw[i], vt[i], slope[i], kd, ki)
         F[i], dFdv[i] = f * load_length[i], dfdv * load_length[i]
-        tmp[i] = v[i] + beta * vt[i]
+        tmp[i] = v[i] + rb * vt[i]
     _band_mv(K, tmp, tmp2, BW)
     a = np.empty(N)
     for i in range(N):
@@ -181,7 +182,12 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     R, da = np.empty(N), np.empty(N)
     vh, vth, a1, v1, vt1 = np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N)
     svh, svth = np.empty((N, 2)), np.empty((N, 2))
-    c1 = 0.25 * dt * dt
+    # the trapezoidal rule (fmus/common/time_integration.py): with beta = 1/4 and gamma = 1/2 the
+    # predictor's (1/2 - beta) dt^2 and the corrector's beta dt^2 are both c1, (1 - gamma) dt and
+    # gamma dt both cg (powers of two: the same bits as any order of the products)
+    nb, ng = TRAPEZOIDAL
+    c1 = nb * dt * dt
+    cg = ng * dt
     unconverged = 0
     worst = 0.0
     for k in range(n_sub):
@@ -193,7 +199,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
             dut[i] = du[i] + ddu[i] * tau
             dwt[i] = dw[i] + ddw[i] * tau
             vh[i] = v[i] + dt * vt[i] + c1 * a[i]
-            vth[i] = vt[i] + 0.5 * dt * a[i]
+            vth[i] = vt[i] + cg * a[i]
             a1[i] = a[i]
         _node_slopes(v, ds, slope)
         converged = False
@@ -207,10 +213,10 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
             res = 0.0
             for i in range(N):
                 v1[i] = vh[i] + c1 * a1[i]
-                vt1[i] = vth[i] + 0.5 * dt * a1[i]
+                vt1[i] = vth[i] + cg * a1[i]
                 f, dfdv, _ = morison_point(ut[i], wt[i], dut[i], dwt[i], vt1[i], slope[i], kd, ki)
                 F[i], dFdv[i] = f * load_length[i], dfdv * load_length[i]
-                tmp[i] = v1[i] + beta * vt1[i]
+                tmp[i] = v1[i] + rb * vt1[i]
             _band_mv(K, tmp, tmp2, BW)
             for i in range(N):
                 R[i] = -(M[i] * a1[i] + tmp2[i] - F[i] - (fy if i == N - 1 else 0.0))
@@ -222,12 +228,12 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
                 backtracks += 1
                 continue
             res_prev = res
-            cK = c1 + 0.5 * dt * beta
+            cK = c1 + cg * rb
             for r in range(2 * BW + 1):
                 for j in range(N):
                     J[r, j] = cK * K[r, j]
             for j in range(N):
-                J[BW, j] += M[j] - 0.5 * dt * dFdv[j]
+                J[BW, j] += M[j] - cg * dFdv[j]
             info = _band_lu(J, BW)
             if info:
                 return unconverged, worst, info
@@ -248,14 +254,14 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
         # tangent: same matrix, linear in the sensitivities
         for i in range(N):
             v1[i] = vh[i] + c1 * a1[i]
-            vt1[i] = vth[i] + 0.5 * dt * a1[i]
-            tmp[i] = v1[i] + beta * vt1[i]
+            vt1[i] = vth[i] + cg * a1[i]
+            tmp[i] = v1[i] + rb * vt1[i]
         _band_mv(K_unit, tmp, tmp2, BW)
         for col in range(2):
             for i in range(N):
                 svh[i, col] = sv[i, col] + dt * svt[i, col] + c1 * sa[i, col]
-                svth[i, col] = svt[i, col] + 0.5 * dt * sa[i, col]
-                tmp[i] = svh[i, col] + beta * svth[i, col]
+                svth[i, col] = svt[i, col] + cg * sa[i, col]
+                tmp[i] = svh[i, col] + rb * svth[i, col]
             _band_mv(K, tmp, R, BW)
             for i in range(N):
                 dr = -tmp2[i] if col == 0 else (1.0 if i == N - 1 else 0.0)
@@ -264,7 +270,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
             for i in range(N):
                 sa[i, col] = da[i]
                 sv[i, col] = svh[i, col] + c1 * da[i]
-                svt[i, col] = svth[i, col] + 0.5 * dt * da[i]
+                svt[i, col] = svth[i, col] + cg * da[i]
         for i in range(N):
             v[i], vt[i], a[i] = v1[i], vt1[i], a1[i]
     v_out[:] = v
