@@ -81,15 +81,22 @@ def measured_period(t, x):
     return np.diff(tc).mean()
 
 
-def test_small_pitch_natural_frequency_with_hinge_fixed():
-    """omega = sqrt(k_phi / J_H), k_phi = F_b (DH^2/(16 L_HS) + L_HS/2) - M g a (Case 1, no drag)."""
-    p = HullProperties(mass=453.0, inertia_cm=171.0, CD=0.0, hht_alpha=0.0, max_substep=0.0005)
+@pytest.mark.parametrize("CA_body", [0.0, 1.0])
+def test_small_pitch_natural_frequency_with_hinge_fixed(CA_body):
+    """omega = sqrt(k_phi / J), k_phi = F_b (DH^2/(16 L_HS) + L_HS/2) - M g a (Case 1, no drag), with
+    J = J_H + m_a L_HS^3 / 3: the pitch inertia about the hinge plus the column's added mass, m_a per
+    length (CA rho pi DH^2/4 times the volume factor) at the distance along the axis."""
+    p = HullProperties(mass=453.0, inertia_cm=171.0, CD=0.0, hht_alpha=0.0, max_substep=0.0005, CA_body=CA_body)
     k = pitch_stiffness(p, 470.0)
     assert k == pytest.approx(53.307e6 * (900 / 480 + 15) - 453 * 9.81 * 25, rel=1e-4)
-    omega = math.sqrt(k / p.inertia_hinge)
-    t, phi, _ = pitch_free_vibration(p, 1e-4, T=1.0, h=0.0005)
+    m_a = CA_body * 1025.0 * math.pi * 15.0**2 * 0.25
+    assert p.added_mass_per_length == pytest.approx(m_a, rel=1e-12)
+    J = p.inertia_hinge + m_a * 30.0**3 / 3
+    omega = math.sqrt(k / J)
+    h = 0.0005 if CA_body == 0 else 0.005
+    t, phi, _ = pitch_free_vibration(p, 1e-4, T=3 * 2 * math.pi / omega, h=h)
     period = measured_period(t, phi)
-    # trapezoidal period error (omega dt)^2/12 ~ 6e-5; amplitude effects O(phi0^2) ~ 1e-8
+    # trapezoidal period error (omega dt)^2/12 < 1e-4; amplitude effects O(phi0^2) ~ 1e-8
     assert 2 * math.pi / period == pytest.approx(omega, rel=2e-4)
     # upright is the equilibrium: starting upright and at rest, nothing moves
     hull = RigidHull(p, 470.0, 0.0, 0.0, hinge="fixed")
@@ -244,18 +251,21 @@ def test_free_hull_step_compliance_matches_finite_differences():
     assert c.position[1, 1] < 0 and c.velocity[1, 1] < 0
 
 
-@pytest.mark.parametrize("max_substep,rtol", [(0.05, 0.05), (0.01, 0.25)])
-def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol):
+@pytest.mark.parametrize("max_substep,rtol,CA_body", [(0.05, 0.05, 0.0), (0.01, 0.25, 0.0), (0.05, 0.15, 1.0)])
+def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol, CA_body):
     """d(step-average force on the tendon)/d(hinge end state): the Newton matrix of the motion/force coupling.
 
     With one substep per macro step the dominant entries agree within 5 %. With the default five, the
     stiffness frozen at the step's start is carried through five substeps of the light hull's 56 rad/s
     pitch about its hinge (2.8 rad of phase per 0.05 s step), and the pitch-mediated cross terms of
     Case 1 come out up to 17 % low: still a Newton matrix with a contraction well below one (the
-    coupled runs converge in 2 to 3 iterations), which is what it is for."""
+    coupled runs converge in 2 to 3 iterations), which is what it is for. With the column's added mass
+    (the default) the mass matrix grows with the submerged length, which heave and pitch change; the
+    tangent leaves that dM/dq out, and the largest entry it moves (surge force against end surge
+    velocity) comes out 13 % low."""
     sea = SeaAtHull(0.3, 0.1, StripKinematics(np.full(10, 0.4), np.full(10, 0.1), np.full(10, 0.05), np.zeros(10)))
     for props in (CASE1, CASE2):
-        props = dataclasses.replace(props, max_substep=max_substep)
+        props = dataclasses.replace(props, max_substep=max_substep, CA_body=CA_body)
         hull = RigidHull(props, 470.0, 0.5, 0.05, hinge="prescribed")
         hull.qd = np.array([0.0, 0.1, 0.01])
         st = hull.get_state()

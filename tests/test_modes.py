@@ -15,16 +15,18 @@ from orchestrator.app.scenario import load_scenario
 
 
 def test_case1_beam_modes_match_the_tendon_eigenproblem_with_the_hull_as_a_top_mass():
-    """Case 1's hull is upright, light and stiff in pitch: its surge mode is the tendon's first lateral
-    mode with the hull's 453 kg at the top, from the beam's own stiffness matrix (another code path:
-    BeamTendon.modes assembles K and M directly, natural_modes differentiates the monolithic residual).
-    The pitch coupling through the hull's centre of mass shifts it by less than 0.1 %."""
-    res = natural_modes(load_scenario("case1"))
+    """Case 1's hull without added mass is upright, light and stiff in pitch: its surge mode is the
+    tendon's first lateral mode with the hull's 453 kg at the top, from the beam's own stiffness matrix
+    (another code path: BeamTendon.modes assembles K and M directly, natural_modes differentiates the
+    monolithic residual). The pitch coupling through the hull's centre of mass shifts it by less than
+    0.1 %."""
+    res = natural_modes(load_scenario("case1").with_overrides({"hull": {"CA_body": 0.0}}))
     w, _ = BeamTendon(TendonProperties()).modes(res.equilibrium_tension_N, top_fixed=False, extra_top_mass=453.0)
     f_tendon = w[:4] / (2 * math.pi)
     f_ours = [m.frequency_hz for m in res.modes[:4]]
     np.testing.assert_allclose(f_ours, f_tendon, rtol=1e-3)
-    assert res.modes[0].label == "surge"
+    assert res.modes[0].label == "pendulum surge"
+    assert [m.label for m in res.modes[1:4]] == ["tendon 1", "tendon 2", "tendon 3"]
     assert res.equilibrium_pitch_rad == 0.0
 
 
@@ -56,15 +58,45 @@ def test_modes_agree_with_free_vibration_psd_peaks_of_the_monolithic_reference(c
 
 
 def test_spring_modes_are_a_pendulum_with_the_hulls_pitch_coupling():
-    """Massless spring, Case 2: surge within 2 % of the pendulum sqrt(T / (L M)) (the tilted hull's
-    pitch coupling lowers it); the spring's surge is far from the beam's for Case 1 (2.4 vs 0.18 Hz)."""
+    """Massless spring, Case 2: surge within 2 % of the pendulum sqrt(T / (L M_YY)), M_YY the hull's
+    lateral mass at the hinge with the column's added mass (the tilted hull's pitch coupling lowers it).
+    Case 1: without the added mass the spring's surge is far from the beam's (2.4 against 0.18 Hz: the
+    paper's effect 1); with it (the default) the hull's 5.4e6 kg of added mass dwarfs the tendon's
+    0.2e6 kg, and the spring's pendulum is within 1 % of the beam's."""
     sc = load_scenario("case2").with_overrides({"tendon": {"model": "spring"}})
     res = natural_modes(sc)
-    f_pend = math.sqrt(res.equilibrium_tension_N / 470.0 / 4.53e6) / (2 * math.pi)
+    hp = sc.hull_properties()
+    L_HS = 30.0 / math.cos(res.equilibrium_pitch_rad)
+    M_YY = hp.mass + hp.added_mass_per_length * L_HS * math.cos(res.equilibrium_pitch_rad) ** 2
+    f_pend = math.sqrt(res.equilibrium_tension_N / 470.0 / M_YY) / (2 * math.pi)
     assert res.dominant("surge").frequency_hz == pytest.approx(f_pend, rel=0.02)
     assert res.dominant("surge").frequency_hz < f_pend
-    c1 = natural_modes(load_scenario("case1").with_overrides({"tendon": {"model": "spring"}}))
-    assert c1.dominant("surge").frequency_hz > 10 * natural_modes(load_scenario("case1")).dominant("surge").frequency_hz
+    light = {"hull": {"CA_body": 0.0}}
+    spring = {"tendon": {"model": "spring"}}
+    c1 = load_scenario("case1")
+    assert natural_modes(c1.with_overrides({**light, **spring})).dominant("surge").frequency_hz > \
+        10 * natural_modes(c1.with_overrides(light)).dominant("surge").frequency_hz
+    assert natural_modes(c1.with_overrides(spring)).dominant("surge").frequency_hz == \
+        pytest.approx(natural_modes(c1).dominant("surge").frequency_hz, rel=0.01)
+
+
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_labelled_modes_converge_as_the_tendon_mesh_doubles(case):
+    """The labels come from the energy split, not from one mesh: the hull's pitch and its pendulum surge
+    keep their names at 50, 100 and 200 nodes, their frequencies converge (the change halving or
+    better as the mesh doubles, or below 1e-5 relative), and the first tendon mode sits near the
+    pinned-pinned string's (0.367 Hz for Case 1's tension, 0.2 Hz for Case 2's)."""
+    f = {"hull pitch": [], "pendulum surge": [], "tendon 1": []}
+    for n in (50, 100, 200):
+        res = natural_modes(load_scenario(case).with_overrides({"build": {"tendon_nodes": n}}), n_modes=6)
+        labels = [m.label for m in res.modes]
+        assert labels[:3] == ["pendulum surge", "hull pitch", "tendon 1"], labels
+        for m in res.modes[:3]:
+            f[m.label].append(m.frequency_hz)
+        assert res.dominant("pitch").label == "hull pitch"
+    for label, (a, b, c) in f.items():
+        d1, d2 = abs(b - a), abs(c - b)
+        assert d2 <= 0.5 * d1 or d2 <= 1e-5 * c, (label, a, b, c)
 
 
 def test_modes_command_prints_the_frequencies_and_writes_json(tmp_path, capsys):

@@ -132,9 +132,10 @@ def sweep_overrides(M):
     2 m offset in still water. In waves the heaviest hulls leave the model's range whatever the coupling
     (the monolithic reference slackens the tendon too: with an inextensible tendon the hull's heave
     inertia follows the setdown, and 1e8 kg swings the tension from 0.7 to 166 MN at Hs 1.5 m), so the
-    free vibration is where the coupling, and only the coupling, is tested."""
+    free vibration is where the coupling, and only the coupling, is tested. No added mass: the sweep
+    is of the hull's own mass, and the column's 6e6 kg of added mass would make every hull heavy."""
     rho_g_V = 1025 * 9.81 * math.pi * 15.0**2 * 30.0
-    return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0,
+    return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0, "CA_body": 0.0,
                      "volume_factor": (M * 9.81 + 6.0e7) / rho_g_V,
                      # the reference integrates with the trapezoidal rule at 0.05 s: so does the hull
                      # here, so that what differs is the coupling alone

@@ -83,7 +83,7 @@ def kernel_parameters(p: HullProperties) -> np.ndarray:
     kd, ki = morison_constants(p)
     return np.array([p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
                      p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
-                     kd, ki, p.CA_body * p.water_density * p.section_area, p.hht_alpha, p.length, p.max_pitch])
+                     kd, ki, p.added_mass_per_length, p.hht_alpha, p.length, p.max_pitch])
 
 
 class SeaAtHull:

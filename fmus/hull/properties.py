@@ -27,8 +27,9 @@ class HullProperties:
     water_depth : d, mean water level above the sea floor [m] (500)
     water_density : [kg/m3] (1025); g [m/s2] (9.81)
     CD, CM : Morison drag and inertia coefficients on the column [-] (1.0, 2.0)
-    CA_body : lateral added-mass coefficient on the hull's own acceleration [-]
-        (default 0: see docs/model-decisions.md)
+    CA_body : lateral added-mass coefficient of the submerged column on the hull's own acceleration [-]
+        (default 1: the paper's M-bar; with ``inertia_volume_scaling`` it is scaled by ``volume_factor``
+        as the Morison inertia force is; 0 switches it off: docs/model-decisions.md)
     inertia_volume_scaling : apply volume_factor to the Morison inertia force too (True, default): the
         Froude-Krylov and added-mass forces go with the displaced volume that the factor reduces
     n_strips : Morison strips from the hinge to the free surface (10)
@@ -50,7 +51,8 @@ class HullProperties:
     g: float = param(9.81, "m/s2", "Gravity", 0.0, lo_open=True)
     CD: float = param(1.0, "", "Morison drag coefficient of the column", 0.0)
     CM: float = param(2.0, "", "Morison inertia coefficient of the column", 0.0)
-    CA_body: float = param(0.0, "", "Lateral added-mass coefficient on the hull's own acceleration", 0.0)
+    CA_body: float = param(1.0, "", "Lateral added-mass coefficient of the submerged column on the hull's own "
+                           "acceleration (times volume_factor with inertia_volume_scaling)", 0.0)
     inertia_volume_scaling: bool = param(True, "", "Apply volume_factor to the Morison inertia force too")
     n_strips: int = param(10, "", "Morison strips from the hinge to the free surface", 1, 10000, fmi=False)
     max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
@@ -78,6 +80,14 @@ class HullProperties:
     def section_area(self) -> float:
         """pi DH^2 / 4 [m2]."""
         return math.pi * self.radius**2
+
+    @property
+    def added_mass_per_length(self) -> float:
+        """m_a = CA_body rho pi DH^2 / 4 [kg/m] of the submerged column, times the volume factor with
+        ``inertia_volume_scaling`` (the added mass and the Morison inertia force are the same fluid
+        inertia: they scale together)."""
+        scale = self.volume_factor if self.inertia_volume_scaling else 1.0
+        return self.CA_body * self.water_density * self.section_area * scale
 
     @property
     def inertia_hinge(self) -> float:

@@ -92,6 +92,8 @@ class TlpHull(TlpSlave):
                                  ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed: its step average"),
                                  ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step average"),
                                  ("kinetic_energy", "J", "Kinetic energy of the hull"),
+                                 ("lateral_mass", "kg", "Mass the hinge's lateral acceleration moves with the pitch "
+                                  "held: the hull's mass plus the column's added mass"),
                                  ("newton_unconverged", "", "Substeps whose Newton iteration ended above its "
                                   "tolerance (accepted below newton_fail_tol), since the start"),
                                  ("sea_eta", "m", "Surface elevation at y = 0 now: the hull's own sea with "
@@ -128,7 +130,7 @@ class TlpHull(TlpSlave):
     def _declare_groups(self):
         self.lazy_outputs(self._publish_motion, ["_iface"])
         self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
-                                                "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy",
+                                                "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy", "lateral_mass",
                                                 "newton_unconverged"])
         self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y"])
         self.lazy_outputs(self._publish_sea, ["sea_eta"])
@@ -177,6 +179,7 @@ class TlpHull(TlpSlave):
         self.fluid_fx, self.fluid_fy, self.fluid_moment = map(float, Qf)
         self.tension_demand = m.tension_demand(Q=Q)
         self.kinetic_energy = m.kinetic_energy()
+        self.lateral_mass = float(m.mass_matrix(m.q, L)[1, 1])
         self.newton_unconverged = float(m.newton_unconverged)
 
     def _publish_strips(self):

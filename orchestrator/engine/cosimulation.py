@@ -28,7 +28,7 @@ import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
 from orchestrator.engine.coupling import JACOBI, ExplicitJacobi, choose_scheme, make_algorithm, scheme_class
-from orchestrator.engine.initialise import initialise_system, static_tension
+from orchestrator.engine.initialise import initialise_system, static_state
 from orchestrator.engine.observers import ProgressObserver, TendonShapeObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import Sample, columns
 from orchestrator.engine.run_loop import RunResult, run_loop
@@ -70,8 +70,8 @@ class FmuSystem:
             for name in ("waves", "hull", "tendon"):
                 self.slaves[name] = Slave(self.paths[name], name)
             self.sizes = check_interfaces(self.slaves, self.paths)
-            tension = static_tension(self.paths["hull"], sc, sc["tendon"]["length"])
-            self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], sc["hull"]["mass"],
+            tension, lateral_mass = static_state(self.paths["hull"], sc, sc["tendon"]["length"])
+            self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
                                         sc["tendon"]["length"], tension, float(run["macro_step"]))
             cls = scheme_class(self.scheme)
             jacobi = cls is ExplicitJacobi

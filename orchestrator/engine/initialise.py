@@ -14,7 +14,7 @@ import numpy as np
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
 
-__all__ = ["static_tension", "initialise_system"]
+__all__ = ["static_state", "static_tension", "initialise_system"]
 
 
 def _hull_parameters(sc) -> dict:
@@ -23,21 +23,28 @@ def _hull_parameters(sc) -> dict:
     return hp
 
 
-def static_tension(hull_fmu, sc, height: float) -> float:
-    """The top tension [N] of the hull held at rest on a hinge at ``height`` [m]: a probe instance of
-    the hull FMU in ``hinge_mode = fixed`` at its stable pitch equilibrium."""
+def static_state(hull_fmu, sc, height: float) -> tuple[float, float]:
+    """(the top tension [N], the lateral mass at the hinge [kg]) of the hull held at rest on a hinge
+    at ``height`` [m]: a probe instance of the hull FMU in ``hinge_mode = fixed`` at its stable pitch
+    equilibrium."""
     probe = Slave(hull_fmu, "hull_equilibrium")
     try:
         probe.initialize(0.0, {**_hull_parameters(sc), "initial_hinge_height": height, "hinge_mode": "fixed"})
-        return probe.get(["tension_demand"])["tension_demand"]
+        out = probe.get(["tension_demand", "lateral_mass"])
+        return out["tension_demand"], out["lateral_mass"]
     finally:
         probe.close()
+
+
+def static_tension(hull_fmu, sc, height: float) -> float:
+    """The top tension [N] of :func:`static_state`."""
+    return static_state(hull_fmu, sc, height)[0]
 
 
 def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mode: str, local: dict,
                       tension: float, hold: float = 0.0) -> np.ndarray:
     """Initialise the waves, hull and tendon FMUs of ``slaves``; return the hinge force at rest
-    (on the tendon top, [N]). ``tension``: :func:`static_tension` at the tendon's length. ``local``:
+    (on the tendon top, [N]). ``tension``: :func:`static_state`'s at the tendon's length. ``local``:
     {body: evaluates the sea itself}. ``hold`` > 0 sets every FMU's ``hold_inputs_until``: steps
     before it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so)."""
     run = sc["run"]

@@ -41,7 +41,12 @@ class Mode:
     """One natural mode. ``shape`` is the tendon's lateral displacement at ``heights`` [m above the
     anchor] (the top last), scaled to a largest |value| of 1; ``pitch`` the hull's pitch [rad] with that
     scaling. ``surge_participation`` and ``pitch_participation`` are the mode's share of the static
-    response of hull surge to a lateral force at the hinge, and of pitch to a pitch moment."""
+    response of hull surge to a lateral force at the hinge, and of pitch to a pitch moment.
+
+    The energy split: of the mode's kinetic energy, the share in the tendon's own lateral motion
+    (``tendon_energy``) and the hull's (the rest), the hull's divided between its pitch about the
+    hinge (``pitch_energy``) and its translation with the hinge (``hull_surge_energy``) in proportion
+    to M_phiphi phi'^2 and M_YY Y'^2. ``label`` follows from it (see :func:`_label`)."""
     frequency_hz: float
     shape: np.ndarray
     pitch: float
@@ -49,19 +54,17 @@ class Mode:
     tendon_nodes_crossings: int
     surge_participation: float
     pitch_participation: float
-
-    @property
-    def label(self) -> str:
-        if self.surge_participation >= 0.3 and self.surge_participation >= self.pitch_participation:
-            return "surge"
-        if self.pitch_participation >= 0.3:
-            return "pitch"
-        return f"tendon {self.tendon_nodes_crossings + 1}"
+    tendon_energy: float = 0.0
+    pitch_energy: float = 0.0
+    hull_surge_energy: float = 0.0
+    label: str = ""
 
     def as_dict(self) -> dict:
         return {"frequency_hz": self.frequency_hz, "label": self.label, "top_surge": self.top_surge,
                 "pitch_rad": self.pitch, "tendon_zero_crossings": self.tendon_nodes_crossings,
-                "surge_participation": self.surge_participation, "pitch_participation": self.pitch_participation}
+                "surge_participation": self.surge_participation, "pitch_participation": self.pitch_participation,
+                "tendon_energy": self.tendon_energy, "pitch_energy": self.pitch_energy,
+                "hull_surge_energy": self.hull_surge_energy}
 
 
 @dataclass
@@ -74,9 +77,15 @@ class ModalAnalysis:
     modes: list[Mode] = field(default_factory=list)
 
     def dominant(self, kind: str) -> Mode:
-        """The mode with the largest participation in ``kind`` ("surge" or "pitch")."""
-        key = {"surge": lambda m: m.surge_participation, "pitch": lambda m: m.pitch_participation}[kind]
-        return max(self.modes, key=key)
+        """The hull's mode of ``kind``: "pitch", the mode with the largest share of its kinetic energy in
+        the hull's pitch (labelled ``hull pitch`` when that share is above a third); "surge", the
+        ``pendulum surge`` mode, else the mode with the largest share of the static surge response."""
+        if kind == "pitch":
+            return max(self.modes, key=lambda m: m.pitch_energy)
+        if kind != "surge":
+            raise ValueError(f"kind = {kind!r}: choose 'surge' or 'pitch'")
+        pend = [m for m in self.modes if m.label == "pendulum surge"]
+        return pend[0] if pend else max(self.modes, key=lambda m: m.surge_participation)
 
     def as_dict(self) -> dict:
         return {"tendon_model": self.tendon_model, "equilibrium_pitch_rad": self.equilibrium_pitch_rad,
@@ -86,7 +95,32 @@ class ModalAnalysis:
                 "modes": [m.as_dict() for m in self.modes]}
 
 
-def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq):
+def _label(modes: list[Mode]) -> None:
+    """Name each mode by what moves. ``hull pitch``: the mode with the largest share of its kinetic
+    energy in the hull's pitch, when that share is above a third (a hull has one pitch; where the
+    pitch shares its frequency with a tendon mode the energy spreads, and no mode takes the name).
+    ``pendulum surge``: the lowest mode whose energy is mostly the hull's translation, or (a light hull)
+    whose tendon swings without a node to a top that moves most. Else ``tendon n``, n counting these in
+    frequency: the tendon's own modes, near the pinned-pinned string's n f_1."""
+    ip = max(range(len(modes)), key=lambda i: modes[i].pitch_energy) if modes else -1
+    pitch = ip if ip >= 0 and modes[ip].pitch_energy > 1 / 3 else -1
+    pend = next((i for i, m in enumerate(modes) if i != pitch and (
+        m.hull_surge_energy >= 0.5 or (m.tendon_nodes_crossings == 0 and abs(m.top_surge) >= 0.999))), -1)
+    n = 0
+    for i, m in enumerate(modes):
+        if i == pitch:
+            m.label = "hull pitch"
+        elif i == pend:
+            m.label = "pendulum surge"
+        else:
+            n += 1
+            m.label = f"tendon {n}"
+
+
+def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, tendon_mass, hull_mass):
+    """The modes of ``K x = w^2 M x``. ``tendon_mass``: the tendon's own lateral masses on the ``lateral``
+    unknowns [kg] (zeros for the massless spring); ``hull_mass``: the hull's 3 x 3 mass matrix of
+    (X, Y, phi) at the equilibrium, for the energy split."""
     w2, vecs = scipy.linalg.eig(K, M)
     w2 = np.real(w2)
     vecs = np.real(vecs)
@@ -108,13 +142,23 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq):
         v = v / scale
         sign = 1.0 if v[np.argmax(np.abs(v))] >= 0 else -1.0
         v = sign * v
-        crossings = int(np.count_nonzero(np.diff(np.sign(v[np.abs(v) > 1e-6])) != 0))
+        # sign changes of the shape where it is not small (a node's neighbourhood is not a half-wave)
+        crossings = int(np.count_nonzero(np.diff(np.sign(v[np.abs(v) > 0.02])) != 0))
+        x = vecs[:, i]
+        total = float(x @ M @ x)
+        tendon = float(np.sum(tendon_mass * x[lateral] ** 2)) / total
+        y, ph = x[top_index], x[pitch_index]
+        ep, ey = hull_mass[2, 2] * ph * ph, hull_mass[1, 1] * y * y
+        pitch_share = float(ep / (ep + ey)) if ep + ey > 0 else 0.0
         out.modes.append(Mode(frequency_hz=math.sqrt(w2[i]) / (2 * math.pi), shape=v,
                               pitch=float(sign * vecs[pitch_index, i] / scale),
                               top_surge=float(v[-1]),
                               tendon_nodes_crossings=crossings,
                               surge_participation=float(surge_terms[i]),
-                              pitch_participation=float(pitch_terms[i])))
+                              pitch_participation=float(pitch_terms[i]),
+                              tendon_energy=tendon, pitch_energy=(1 - tendon) * pitch_share,
+                              hull_surge_energy=(1 - tendon) * (1 - pitch_share)))
+    _label(out.modes)
     return out
 
 
@@ -140,7 +184,9 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
         h = 1e-6 if j == N else 1e-4
         K[:, j] = (R(z0 + h * e, zero) - R(z0 - h * e, zero)) / (2 * h)
     eq = stable_equilibrium(m.hull.props, m.l)
-    return _solve(M, K, np.arange(N), N - 1, N, m.beam.node_heights(), n_modes, "beam", eq)
+    q0 = np.array([m.l, 0.0, m.phi])
+    Mh = m.hull.mass_matrix(q0, hydrostatics(m.hull.props, q0[0], q0[2], 0.0).submerged_length)
+    return _solve(M, K, np.arange(N), N - 1, N, m.beam.node_heights(), n_modes, "beam", eq, m.beam.mass, Mh)
 
 
 def _spring_modes(sc, n_modes: int) -> ModalAnalysis:
@@ -167,7 +213,7 @@ def _spring_modes(sc, n_modes: int) -> ModalAnalysis:
     top = dofs.index(1)
     # the straight link's lateral displacement is linear in height: reported at the beam's node heights
     heights = tp.length / tp.n_segments * np.arange(1, tp.n_segments + 1)
-    res = _solve(M, K, np.array([top]), top, dofs.index(2), heights, n_modes, "spring", eq)
+    res = _solve(M, K, np.array([top]), top, dofs.index(2), heights, n_modes, "spring", eq, np.zeros(1), Mh)
     for mode in res.modes:
         mode.shape = mode.top_surge * heights / heights[-1]
         mode.tendon_nodes_crossings = 0

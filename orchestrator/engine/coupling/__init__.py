@@ -53,7 +53,8 @@ def choose_scheme(requested: str, tendon_model: str, hull_mass: float, tendon_le
                   step: float) -> str:
     """The scheme a run uses. ``auto``: the motion/force Newton, except for the massless spring under
     a hull heavy enough that the Newton's loop gain M L / (T H^2) [-] exceeds ``AUTO_SPRING_GAIN``
-    (Case 2: 5.7e4; Case 1: 1.6), which gets the force/force scheme ``ijcsa``. That gain is the hull's
+    (``hull_mass`` M: the hull's lateral mass at the hinge, added mass included), which gets the
+    force/force scheme ``ijcsa``. That gain is the hull's
     inertial step impedance M/H [kg/s] times the massless link's velocity compliance L/(T H)
     [s/kg]; the hull's impedance is an approximate Newton matrix, which such a gain amplifies past
     convergence, while the force/force gap equation is dominated by the spring's own compliance,
