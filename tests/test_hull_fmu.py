@@ -111,3 +111,37 @@ def test_bad_parameters_refused(built_fmus, params, name):
             s.initialize(0.0, params)
     finally:
         s.close()
+
+
+def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
+    """The paper's eq. 33 takes eta at the hull: where its axis crosses the mean water level, at
+    y = Y + (d - X) tan(phi), not at y = 0. A Case 2 hull tilted to its equilibrium, 20 m off, in the
+    hull FMU's own sea: its buoyancy output is the hydrostatics at the elevation there (and differs
+    from the one at y = 0 by more than rounding), and the waves FMU gives the same elevation at hull_y."""
+    from fmus.hull.hydrostatics import hydrostatics, waterline_surge
+    from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field
+    sea = {p.name: p.default for p in SEA_PARAMETERS}
+    sea.update(Hs=9.0, ramp_time=0.0, seed=3)
+    field = make_wave_field(sea)
+    props = HullProperties(**CASE2)
+    e = stable_equilibrium(props, 470.0)
+    t = 37.0
+    with Slave(built_fmus["hull"], "hull") as s:
+        s.initialize(t, dict(CASE2, hinge_mode="fixed", initial_surge=20.0, local_waves=True,
+                             **{"waves_" + k: v for k, v in sea.items()}))
+        s.do_step(t, 1e-9)
+        out = s.get(["waterline_y", "buoyancy", "pitch", "hinge_x", "hinge_y"])
+    y_wl = waterline_surge(500.0, out["hinge_x"], out["hinge_y"], out["pitch"])
+    assert out["waterline_y"] == pytest.approx(20.0 + 30.0 * math.tan(e.pitch), rel=1e-9)
+    assert y_wl == pytest.approx(out["waterline_y"], rel=1e-12)
+    eta_hull, eta_0 = float(field.elevation(y_wl, t + 1e-9)), float(field.elevation(0.0, t + 1e-9))
+    at_hull = hydrostatics(props, out["hinge_x"], out["pitch"], eta_hull).buoyancy
+    at_origin = hydrostatics(props, out["hinge_x"], out["pitch"], eta_0).buoyancy
+    assert abs(eta_hull - eta_0) > 0.1
+    assert out["buoyancy"] == pytest.approx(at_hull, rel=1e-9)
+    assert abs(out["buoyancy"] - at_origin) > 1e3 * abs(at_hull) * 1e-9
+    with Slave(built_fmus["waves"], "waves") as w:
+        w.initialize(0.0, {**sea, "hull_y": y_wl})
+        w.do_step(0.0, t)
+        assert w.get(["eta_hull"])["eta_hull"] == pytest.approx(float(field.elevation(y_wl, t)), abs=1e-12)
+        assert w.get(["eta"])["eta"] == pytest.approx(float(field.elevation(0.0, t)), abs=1e-12)

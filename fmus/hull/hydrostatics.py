@@ -86,6 +86,13 @@ def hydrostatics(p: HullProperties, hinge_height: float, phi: float, eta: float 
     return Hydrostatics(L, p.volume_factor * p.section_area * L, Fb, arm, zeta, xi)
 
 
+def waterline_surge(water_depth: float, hinge_height: float, hinge_surge: float, phi: float) -> float:
+    """The horizontal position [m] where the hull's axis crosses the mean water level: where the hull
+    takes the surface elevation its buoyancy and submergence use (the paper's eq. 33 takes eta at
+    the hull; linear wave theory evaluates it at the mean level)."""
+    return float(hinge_surge + (water_depth - hinge_height) * math.tan(phi))
+
+
 def check_submergence(p: HullProperties, hs: Hydrostatics, phi: float, time: float | None = None):
     """Stop when the hull leaves the model's range: top wet, bottom dry, or pitch beyond ``max_pitch``."""
     check_submergence_length(p, hs.submerged_length, phi, time)

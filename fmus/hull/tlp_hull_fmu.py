@@ -23,7 +23,7 @@ from fmus.common.input_rates import InputHistory
 from fmus.common.parameters import declare_on, declared
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
-from fmus.hull.hydrostatics import check_submergence
+from fmus.hull.hydrostatics import check_submergence, waterline_surge
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
@@ -68,8 +68,8 @@ class TlpHull(TlpSlave):
                                  ("hinge_vy_end", "m/s", "prescribed mode: hinge lateral velocity at the step's end")):
             self.scalar(name, C.input, 0.0, unit, what)
         self.hinge_x_end = 470.0
-        self.scalar("eta", C.input, 0.0, "m", "Surface elevation at the hull")
-        self.scalar("eta_rate", C.input, 0.0, "m/s", "Rate of the surface elevation at the hull")
+        self.scalar("eta", C.input, 0.0, "m", "Surface elevation at the hull (at waterline_y)")
+        self.scalar("eta_rate", C.input, 0.0, "m/s", "Rate of the surface elevation at the hull (at waterline_y)")
         n = self.n_strips
         for field, attr, unit, what in FLUID_FIELDS:
             self.array("strip", field, attr, C.input, unit, what, np.zeros(n))
@@ -97,7 +97,9 @@ class TlpHull(TlpSlave):
                                  ("newton_unconverged", "", "Substeps whose Newton iteration ended above its "
                                   "tolerance (accepted below newton_fail_tol), since the start"),
                                  ("sea_eta", "m", "Surface elevation at y = 0 now: the hull's own sea with "
-                                  "local_waves, else the eta input")):
+                                  "local_waves, else the eta input"),
+                                 ("waterline_y", "m", "Horizontal position where the hull's axis crosses the "
+                                  "mean water level: where its buoyancy takes the surface elevation")):
             if name in _IFACE:
                 self.scalar_view(name, C.output, "_iface", _IFACE.index(name), unit, what)
             else:
@@ -132,7 +134,7 @@ class TlpHull(TlpSlave):
         self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
                                                 "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy", "lateral_mass",
                                                 "newton_unconverged"])
-        self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y"])
+        self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y", "waterline_y"])
         self.lazy_outputs(self._publish_sea, ["sea_eta"])
 
     def _publish_sea(self):
@@ -150,7 +152,8 @@ class TlpHull(TlpSlave):
         if c is None or c[0] != t or not (np.array_equal(c[1], self._strip_x) and np.array_equal(c[2], self._strip_y)):
             out = c[3] if c is not None else tuple(np.empty(self.n_strips) for _ in range(4))
             self._own_sea.kinematics_into(self._strip_x, self._strip_y, np.full(self.n_strips, float(t)), *out)
-            c = self._sea_cache = (t, self._strip_x, self._strip_y, out, self._own_sea.elevation_and_rate(0.0, t))
+            c = self._sea_cache = (t, self._strip_x, self._strip_y, out,
+                                   self._own_sea.elevation_and_rate(self.waterline_y, t))
         for dst, src in zip((self._u, self._w, self._du, self._dw), c[3]):
             dst[:] = src
         self.eta, self.eta_rate = c[4]
@@ -184,6 +187,7 @@ class TlpHull(TlpSlave):
 
     def _publish_strips(self):
         m = self.model
+        self.waterline_y = waterline_surge(m.props.water_depth, m.q[0], m.q[1], m.q[2])
         if m.end_strips is not None:
             self._strip_x, self._strip_y = m.end_strips
             return

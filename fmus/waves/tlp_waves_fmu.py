@@ -26,7 +26,7 @@ from fmus.waves.wave_field import WaveField
 class TlpWaves(TlpSlave):
     description = ("Long-crested random sea (Pierson-Moskowitz or JONSWAP, Borgman's equal-energy "
                    "components, linear finite-depth wave theory, Wheeler stretching by default): "
-                   "elevation at y = 0 and fluid velocity and acceleration at n_stations points.")
+                   "elevation at y = 0 and at the hull, fluid velocity and acceleration at n_stations points.")
     author = "tlp-cosim developers"
     version = "0.1.0"
 
@@ -43,6 +43,10 @@ class TlpWaves(TlpSlave):
         self.array("station", "y", "_y", C.input, "m", "Horizontal position", np.zeros(n))
         self.scalar("eta", C.output, 0.0, "m", "Surface elevation above the MWL at y = 0")
         self.scalar("eta_rate", C.output, 0.0, "m/s", "Rate of the surface elevation at y = 0")
+        self.scalar("hull_y", C.input, 0.0, "m", "Horizontal position of the hull's waterline (its axis at the "
+                    "mean water level), where eta_hull is taken")
+        self.scalar("eta_hull", C.output, 0.0, "m", "Surface elevation above the MWL at hull_y")
+        self.scalar("eta_hull_rate", C.output, 0.0, "m/s", "Rate of the surface elevation at hull_y")
         for field, attr, unit, what in FLUID_FIELDS:
             self.array("station", field, attr, C.output, unit, what, np.zeros(n))
         self._field = None
@@ -57,6 +61,7 @@ class TlpWaves(TlpSlave):
                                     np.ascontiguousarray(self._y, dtype=float), np.full(n, float(t)), *out)
         self._u, self._w, self._du, self._dw = out
         self.eta, self.eta_rate = self._field.elevation_and_rate(0.0, t)
+        self.eta_hull, self.eta_hull_rate = self._field.elevation_and_rate(float(self.hull_y), t)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._t0 = float(start_time)

@@ -28,7 +28,7 @@ from fmus.common.checks import ModelAssumptionError
 from fmus.common.time_integration import hht_coefficients, newmark_predictor
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
-from fmus.hull.hydrostatics import check_submergence, hydrostatics
+from fmus.hull.hydrostatics import check_submergence, hydrostatics, waterline_surge
 from fmus.hull.pitch_dynamics import RigidHull
 from fmus.hull.properties import HullProperties
 from fmus.tendon.beam import BeamTendon
@@ -97,7 +97,8 @@ class MonolithicTLP:
         N, ns = self.N, self.hull.props.n_strips
         if self.waves is None or self.forcing == "none":
             return NodeKinematics.still(N), StripKinematics.still(ns), 0.0
-        eta = float(self.waves.elevation(0.0, t))
+        # the elevation at the hull's waterline, as the hull FMU takes it
+        eta = float(self.waves.elevation(waterline_surge(self.hull.props.water_depth, q[0], q[1], q[2]), t))
         hs = hydrostatics(self.hull.props, q[0], q[2], eta)
         sx, sy = strip_positions(q, ns, hs.submerged_length)
         if self.displaced:
@@ -192,7 +193,9 @@ class MonolithicTLP:
         self.vd, self.phid = zd1[:N], float(zd1[N])
         self.za = a
         self.top_force = Te_top
-        self.eta = eta1
+        # the output row's elevation is at y = 0, as the waves FMU's
+        self.eta = float(self.waves.elevation(0.0, self.t + dt)) if self.waves is not None and \
+            self.forcing != "none" else 0.0
         self.t += dt
 
     def _inertia(self, a, P, Mh):
