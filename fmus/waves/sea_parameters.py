@@ -10,6 +10,7 @@ import math
 
 from fmus.common.checks import check_range
 from fmus.common.parameters import Parameter, declare_on
+from fmus.waves.current import CurrentProfile
 from fmus.waves.wave_field import WaveField, make_spectrum
 
 __all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters"]
@@ -27,6 +28,12 @@ SEA_PARAMETERS = tuple(Parameter(*entry) for entry in (
     ("stretching", "wheeler", "", "Kinematics above the MWL: wheeler, none or vertical", str),
     ("frequency_rule", "median", "", "Band frequency: median (energy) or upper (paper)", str),
     ("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)", float),
+    ("current_profile", 0, "", "Steady current: 0 none, 1 uniform, 2 linear, 3 power law, 4 table "
+     "(fmus/waves/current.py)", int),
+    ("current_speed", 0.0, "m/s", "Current at the mean water level, along +y", float),
+    ("current_bottom_speed", 0.0, "m/s", "Linear profile: current at the sea floor", float),
+    ("current_exponent", 1 / 7, "", "Power-law profile: U (x / d)^exponent", float),
+    ("current_table", "", "", "Table profile: 'depth:speed ...' (m below the mean level, m/s)", str),
 ))
 
 
@@ -35,9 +42,11 @@ def make_wave_field(values: dict) -> WaveField:
     v = values
     check_range("Hs", v["Hs"], 0.0, unit="m")
     spectrum = None if v["Hs"] == 0.0 else make_spectrum(v["spectrum"], v["Hs"], v["Tp"], v["gamma"], v["g"])
+    current = CurrentProfile(v["current_profile"], v["current_speed"], v["current_bottom_speed"],
+                             v["current_exponent"], v["current_table"], v["depth"])
     return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"], depth=v["depth"],
                      seed=int(v["seed"]), frequency_rule=v["frequency_rule"], stretching=v["stretching"],
-                     g=v["g"], ramp_time=v["ramp_time"])
+                     g=v["g"], ramp_time=v["ramp_time"], current=current if current.active else None)
 
 
 def declare_sea_parameters(slave, prefix: str = "", what: str = ""):

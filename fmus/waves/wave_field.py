@@ -19,6 +19,7 @@ import numpy as np
 
 from fmus.common.checks import ParameterError, check_choice, check_int, check_range
 from fmus.common.jit import kernel
+from fmus.waves.current import add_current
 from fmus.waves.dispersion import wave_number
 from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz
 
@@ -116,8 +117,11 @@ class WaveField:
 
     def __init__(self, spectrum, n_components: int = 200, omega_max: float = 2 * math.pi,
                  depth: float = 500.0, seed: int = 1, frequency_rule: str = "median",
-                 stretching: str = "wheeler", g: float = GRAVITY, phases=None, ramp_time: float = 0.0):
+                 stretching: str = "wheeler", g: float = GRAVITY, phases=None, ramp_time: float = 0.0,
+                 current=None):
         self.spectrum = spectrum
+        # a steady current (fmus/waves/current.py), added to the horizontal velocity; not ramped
+        self.current = current
         self.ramp_time = check_range("ramp_time", ramp_time, 0.0, unit="s")
         self.n_components = check_int("n_components", n_components, 1)
         self.depth = check_range("depth", depth, 0.0, lo_open=True, unit="m")
@@ -224,6 +228,10 @@ class WaveField:
         written into u, w, du, dw: the allocation-free path of the FMU adapters."""
         kinematics_kernel(self.k, self.omega, self.amplitude, self.phase, self._inv, self._shallow, self._e2d,
                           self.depth, self._mode, self.ramp_time, x, y, t, u, w, du, dw)
+        c = self.current
+        if c is not None and c.active:
+            add_current(c.code, c.speed, c.bottom_speed, c.exponent, c.table_z, c.table_u, self.depth, x,
+                        u, w, du, dw)
 
 
 def _flat(a) -> np.ndarray:

@@ -18,6 +18,7 @@ from fmus.common.checks import ParameterError, check_choice, check_int, check_ra
 from fmus.common.parameters import declared, defaults
 from fmus.hull.properties import HullProperties
 from fmus.tendon.properties import SpringProperties, TendonProperties
+from fmus.waves.current import CurrentProfile, profile_code
 from fmus.waves.sea_parameters import SEA_PARAMETERS
 
 __all__ = ["Scenario", "load_scenario", "preset_names", "ScenarioError", "DEFAULTS"]
@@ -134,6 +135,10 @@ def _validate(d: dict, origin: str) -> Scenario:
         check_range("tendon.probe_height", d["tendon"]["probe_height"], 0.0, d["tendon"]["length"], unit="m")
         w = d["waves"]
         check_range("waves.Hs", w["Hs"], 0.0, unit="m")
+        # the profile by name or code; the FMUs take the code
+        w["current_profile"] = profile_code(w["current_profile"])
+        CurrentProfile(w["current_profile"], w["current_speed"], w["current_bottom_speed"], w["current_exponent"],
+                       w["current_table"], w["depth"])
         check_int("waves.seed", w["seed"], 0, 2**63 - 1)
         check_int("waves.n_components", w["n_components"], 1)
         check_range("waves.depth", w["depth"], 0.0, lo_open=True, unit="m")

@@ -31,7 +31,6 @@ from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull
-from fmus.common.fluid_kinematics import NodeKinematics
 
 __all__ = ["Mode", "ModalAnalysis", "natural_modes"]
 
@@ -75,6 +74,7 @@ class ModalAnalysis:
     equilibrium_tension_N: float
     heights: np.ndarray
     modes: list[Mode] = field(default_factory=list)
+    equilibrium_offset_m: float = 0.0      # the hinge's surge at the equilibrium (a current moves it)
 
     def dominant(self, kind: str) -> Mode:
         """The hull's mode of ``kind``: "pitch", the mode with the largest share of its kinetic energy in
@@ -89,6 +89,7 @@ class ModalAnalysis:
 
     def as_dict(self) -> dict:
         return {"tendon_model": self.tendon_model, "equilibrium_pitch_rad": self.equilibrium_pitch_rad,
+                "equilibrium_offset_m": self.equilibrium_offset_m,
                 "equilibrium_tension_N": self.equilibrium_tension_N,
                 "dominant_surge_hz": self.dominant("surge").frequency_hz,
                 "dominant_pitch_hz": self.dominant("pitch").frequency_hz,
@@ -164,11 +165,14 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
 
 def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
     from orchestrator.reference.monolithic import MonolithicTLP
-    calm = sc.with_overrides({"run": {"forcing": "none", "initial_offset": 0.0}, "waves": {"Hs": 0.0}})
+    # about the static equilibrium in still water, or under the steady current when there is one
+    current = sc["waves"]["current_profile"] != 0
+    calm = sc.with_overrides({"run": {"forcing": "all" if current else "none", "initial_offset": 0.0},
+                              "waves": {"Hs": 0.0}})
     m = MonolithicTLP.from_scenario(calm)
     N = m.N
-    node, strip, eta = NodeKinematics.still(N), StripKinematics.still(m.hull.props.n_strips), 0.0
-    z0 = np.concatenate([np.zeros(N), [m.phi]])
+    z0 = m.static_equilibrium() if current else np.concatenate([np.zeros(N), [m.phi]])
+    node, strip, eta = m.sea(0.0, z0[:N], m.hull_coordinates(z0[:N], z0[N])[0])
     zero = np.zeros(N + 1)
 
     def R(z, zdd):
@@ -184,9 +188,13 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
         h = 1e-6 if j == N else 1e-4
         K[:, j] = (R(z0 + h * e, zero) - R(z0 - h * e, zero)) / (2 * h)
     eq = stable_equilibrium(m.hull.props, m.l)
-    q0 = np.array([m.l, 0.0, m.phi])
+    q0 = m.hull_coordinates(z0[:N], z0[N])[0]
     Mh = m.hull.mass_matrix(q0, hydrostatics(m.hull.props, q0[0], q0[2], 0.0).submerged_length)
-    return _solve(M, K, np.arange(N), N - 1, N, m.beam.node_heights(), n_modes, "beam", eq, m.beam.mass, Mh)
+    res = _solve(M, K, np.arange(N), N - 1, N, m.beam.node_heights(), n_modes, "beam", eq, m.beam.mass, Mh)
+    res.equilibrium_offset_m = float(z0[N - 1])
+    if current:
+        res.equilibrium_pitch_rad = float(z0[N])
+    return res
 
 
 def _spring_modes(sc, n_modes: int) -> ModalAnalysis:

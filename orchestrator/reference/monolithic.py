@@ -34,7 +34,8 @@ from fmus.hull.properties import HullProperties
 from fmus.tendon.beam import BeamTendon
 from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.tendon.properties import TendonProperties
-from fmus.waves.wave_field import WaveField, make_spectrum
+from fmus.waves.sea_parameters import make_wave_field
+from fmus.waves.wave_field import WaveField
 from orchestrator.engine.outputs import Sample
 
 __all__ = ["MonolithicTLP", "MonolithicSystem"]
@@ -203,6 +204,35 @@ class MonolithicTLP:
         out[:self.N] += self.beam.mass * a[:self.N]
         return out
 
+    def static_equilibrium(self, tol: float = 1e-9, max_iter: int = 30) -> np.ndarray:
+        """The coordinates z = (v, phi) [m, rad] at rest in the sea at t = 0 without its waves' motion,
+        that is under the steady current (none: the still-water equilibrium), by Newton on the residual
+        with zero rates and accelerations (a finite-difference Jacobian: N + 1 unknowns). Sets the
+        model's state there and returns it."""
+        N = self.N
+        zero = np.zeros(N + 1)
+        z = np.concatenate([self.v, [self.phi]])
+        for _ in range(max_iter):
+            q, _ = self.hull_coordinates(z[:N], z[N])
+            node, strip, eta = self.sea(0.0, z[:N], q)
+            R = self.residual(z, zero, zero, node, strip, eta)[0]
+            J = np.empty((N + 1, N + 1))
+            for j in range(N + 1):
+                h = 1e-7 if j == N else 1e-5
+                e = np.zeros(N + 1)
+                e[j] = h
+                J[:, j] = (self.residual(z + e, zero, zero, node, strip, eta)[0] - R) / h
+            dz = np.linalg.solve(J, -R)
+            z = z + dz
+            if np.max(np.abs(dz[:N])) < tol * max(1.0, np.max(np.abs(z[:N]))) and abs(dz[N]) < tol:
+                break
+        else:
+            raise ModelAssumptionError(f"no static equilibrium found in {max_iter} Newton iterations "
+                                       f"(last update {np.max(np.abs(dz)):.3g})", time=0.0, where="monolithic system")
+        self.v, self.phi = z[:N].copy(), float(z[N])
+        self._sea_now = None
+        return z
+
     def _solve_acc(self, z, zd, node, strip, eta):
         N = self.N
         zero = np.zeros(N + 1)
@@ -234,12 +264,8 @@ class MonolithicTLP:
         tp = sc.beam_properties()
         hp = sc.hull_properties()
         w = sc.waves_parameters()
-        waves = None
-        if w["Hs"] > 0:
-            waves = WaveField(make_spectrum(w["spectrum"], w["Hs"], w["Tp"], w["gamma"], w["g"]),
-                              n_components=w["n_components"], omega_max=w["omega_max"], depth=w["depth"],
-                              seed=w["seed"], frequency_rule=w["frequency_rule"], stretching=w["stretching"],
-                              g=w["g"], ramp_time=w["ramp_time"])
+        # the sea (waves and current) as the FMUs make it; none at all in calm water
+        waves = make_wave_field(w) if (w["Hs"] > 0 or w["current_profile"] != 0) else None
         r = sc["run"]
         return cls(tp, hp, waves, r["forcing"], r["initial_offset"], dt or r["macro_step"], alpha,
                    r["displaced_kinematics"])
