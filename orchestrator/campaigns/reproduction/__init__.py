@@ -45,6 +45,9 @@ def _modes_and_equilibria(st, cases):
         base = next(r.scenario for r in st.runs if r.scenario.name == case)
         for model in ("beam", "spring"):
             modes[(case, model)] = natural_modes(base.with_overrides({"tendon": {"model": model}}), n_modes=200)
+        # the other reading of the paper's M-bar: the hull without the column's added mass
+        modes[(case, "beam-without-added-mass")] = natural_modes(
+            base.with_overrides({"tendon": {"model": "beam"}, "hull": {"CA_body": 0.0}}), n_modes=200)
         hp = base.hull_properties()
         e = stable_equilibrium(hp, base["tendon"]["length"])
         eq[case] = {"pitch_rad": e.pitch, "tension_N": e.tension, "pitch_stiffness_Nm_rad": e.stiffness,

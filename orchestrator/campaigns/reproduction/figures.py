@@ -67,4 +67,12 @@ def draw_figures(out: Path, st, an: dict, modes: dict, cases: list) -> dict:
     mode_paths = {c: figures.plot_modes(f"{c}, beam tendon: first mode shapes", modes[(c, "beam")],
                                         figdir / f"modes_{c}.png") for c in cases}
 
+    cur, base = an.get("case1-current-beam"), an.get("case1-all-hs9-beam")
+    if cur and base and cur["psd"] and base["psd"]:
+        overlay_paths["case1-current"] = figures.plot_overlay(
+            "case1: the same sea without and with a uniform 1 m/s current (beam tendon)",
+            {"no current": (base["data"]["time_s"], base["data"]["hull_surge_m"]),
+             "1 m/s current": (cur["data"]["time_s"], cur["data"]["hull_surge_m"])},
+            {"no current": base["psd"]["hull_surge_m"], "1 m/s current": cur["psd"]["hull_surge_m"]},
+            figdir / "overlay_case1-current.png", f_max=1.0)
     return {"runs": fig_paths, "overlays": overlay_paths, "shapes": shape_paths, "modes": mode_paths}

@@ -176,11 +176,26 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
     for a in failed:
         doc.p(f"{a['key']} stopped at t = {a['end_time_s']:g} s: {' '.join(a['message'].split())[:400]}")
     doc.p("All statistics per run and quantity: statistics.csv; every run's time series: runs/<run>/timeseries.csv.")
+    cur = an.get("case1-current-beam")
+    if cur and cur["stats"] and ("case1-current", "beam") in modes:
+        m = modes[("case1-current", "beam")]
+        base = an.get("case1-all-hs9-beam")
+        doc.h(2, "Beyond the paper: a steady current")
+        doc.p(f"case1-current is Case 1 in the same sea with a uniform 1 m/s current along the waves. Its mean "
+              f"hull surge over the analysis window is {fmt(cur['stats']['hull_surge_m']['mean'], 4)} m "
+              f"(without the current {fmt(base['stats']['hull_surge_m']['mean'] if base and base['stats'] else math.nan, 3)} m); "
+              f"the static equilibrium under the current alone puts the hinge {m.equilibrium_offset_m:.4g} m "
+              f"downstream, pitched {m.equilibrium_pitch_rad:.4g} rad: the waves' drag, quadratic in the total "
+              "velocity, adds to the current's mean load. The surge std is "
+              f"{fmt(cur['stats']['hull_surge_m']['std'], 3)} m against "
+              f"{fmt(base['stats']['hull_surge_m']['std'] if base and base['stats'] else math.nan, 3)} m: the "
+              "current's drag damps the response.")
     doc.h(2, "Figures")
     for key, pth in paths['runs'].items():
         doc.img(f"figures/{pth.name}", f"{key}: time histories and PSDs (dashed: natural frequencies)")
     for rid, pth in paths['overlays'].items():
-        doc.img(f"figures/{pth.name}", f"{rid}: beam vs massless spring, hull surge")
+        doc.img(f"figures/{pth.name}", f"{rid}: without and with the current, hull surge" if rid.endswith("current")
+                else f"{rid}: beam vs massless spring, hull surge")
     for key, pth in paths['shapes'].items():
         doc.img(f"figures/{pth.name}", f"{key}: tendon deflected shape")
     (out / "report.md").write_text(doc.markdown())
