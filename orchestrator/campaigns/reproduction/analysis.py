@@ -119,6 +119,11 @@ def mode_vs_psd(analysis, an, kind, col) -> dict:
         row["note"] = (f"not resolved by the run (above 1/({JUDGE['resolved_steps']} dt) = {limit:.2g} Hz"
                        + (f", output Nyquist {nyq:.2g} Hz)" if m.frequency_hz > nyq else ")"))
         return row
+    # the peak search starts at 2.5 df (analyse_run): a mode below it has too few periods in the record
+    if m.frequency_hz < 2.5 * p.df:
+        row["note"] = (f"not resolved by the run (below 2.5 df = {2.5 * p.df:.2g} Hz: "
+                       f"{m.frequency_hz / p.df:.2g} periods in the record)")
+        return row
     peaks = an["peaks"][col]
     if not peaks:
         row["note"] = "no PSD peak"

@@ -82,6 +82,8 @@ def mode_table(cases: list, an: dict, modes: dict) -> list[dict]:
     for case in cases:
         for model in ("beam", "spring"):
             free = an.get(f"{case}-free-{model}")
+            if free is None:
+                continue          # a case of the study without free vibrations (case1-current)
             for kind, col in (("surge", "hull_surge_m"), ("pitch", "hull_pitch_rad")):
                 row = mode_vs_psd(modes[(case, model)], free, kind, col)
                 mode_rows.append({"case": case, "tendon": model, "quantity": kind, **row})
