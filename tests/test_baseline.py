@@ -1,10 +1,12 @@
 """Results that a reorganisation of the code must leave identical, bit for bit.
 
-``tests/data/baseline/`` holds what ``tests/data/record_baseline.py`` wrote before the code was
-reorganised into rooms (docs/architecture.md): time series of Case 1 and Case 2 with both tendons,
-the explicit Jacobi exchange, the monolithic reference, the SSP export and the quick reproduction's
-``results.json``. The same commands run again here must give the same bytes; a change that is
-meant to alter results re-records them (and says why). Exact equality holds on one machine and
+``tests/data/baseline/`` holds what ``tests/data/record_baseline.py`` wrote: time series of Case 1
+and Case 2 with both tendons and of Case 1 in a current, the explicit Jacobi exchange, the monolithic
+reference, the SSP export and the quick reproduction's ``results.json``. It was recorded before the
+code was reorganised into rooms (docs/architecture.md), which left every byte identical, and again
+when the physics changed on purpose (the hull's added mass, the elevation at its waterline, the
+current). The same commands run again here must give the same bytes; a change that is meant to alter
+results re-records them (and says why). Exact equality holds on one machine and
 one set of library versions: the comparison reports the first differing line either way.
 """
 from __future__ import annotations
@@ -51,5 +53,5 @@ def test_identical_to_the_recorded_baseline(produced, name):
 
 def test_the_baseline_covers_every_solver_path():
     names = {p.stem for p in BASE.iterdir()}
-    assert {"case1-beam", "case1-spring", "case2-beam", "case2-spring", "light-hull-jacobi",
+    assert {"case1-beam", "case1-spring", "case2-beam", "case2-spring", "case1-current", "light-hull-jacobi",
             "case1-monolithic", "ssp-case1", "ssp-case2", "reproduce-quick"} <= names

@@ -54,7 +54,7 @@ def rel_rms_error(a, ref):
     return float(np.sqrt(np.mean((a[:n] - ref[:n]) ** 2)) / np.sqrt(np.mean(ref[:n] ** 2)))
 
 
-CASES = [("case1", 9.0), ("case2", 4.5)]   # Case 2 at Hs 9 m floods its hull top within 160 s (docs)
+CASES = [("case1", 9.0), ("case2", 2.0)]   # Case 2 floods its hull top within two minutes at Hs 3 m and above (docs)
 
 
 @functools.lru_cache(maxsize=None)
@@ -112,13 +112,13 @@ def test_cosimulation_converges_to_monolithic_as_macro_step_shrinks(case, Hs, fm
 @pytest.mark.slow
 @pytest.mark.parametrize("case,Hs", CASES)
 def test_default_step_rms_error_over_600_s_below_one_percent(case, Hs, fmu_dir, tmp_path):
-    """Against the monolithic reference at 0.01 s for Case 1 (0.11 % from its 0.005 s run) and at 0.005 s
-    for Case 2 (where the 0.01 s run is 0.35 % away, a third of the budget). The FMUs' default substeps matter here (docs/coupling.md): with
+    """Against the monolithic reference at 0.005 s (at 0.01 s it is itself 0.1-0.35 % away, a third of
+    the budget; with the hull's added mass Case 1 comes out at 0.95 %, benchmarks/bench_convergence.py). The FMUs' default substeps matter here (docs/coupling.md): with
     0.05 s in the hull the lightly damped resonant response picks up a 0.16 % period error that
     decorrelates it from the reference by 3 to 5 % over 600 s; with 0.01 s in the tendon the held
     hinge force makes the heavy hull's tendon top ring (5.9 % for Case 2)."""
     T = 600.0
-    ref = reference(case, Hs, T, {"case1": 0.01, "case2": 0.005}[case])
+    ref = reference(case, Hs, T, 0.005)
     sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": T, "output_interval": 0.1}})
     y, res = cosim_surge(sc, fmu_dir, tmp_path, case)
     err = rel_rms_error(y, ref)

@@ -10,6 +10,13 @@ that changed Case 1's response by 6e-5 of its RMS, so the Case 1 waves and Case 
 were run with that limit raised to 200 (nothing else changed). Both CSVs carry 10 significant
 digits; agreement is required to 1e-8 of each signal's standard deviation, as the issue asked, plus
 the rounding floor of the files, and is about 1e-10 in fact.
+
+The numpy code's physics is that of the first round: no hull added mass, and the hull's buoyancy at
+the elevation at y = 0. The free vibrations (still water: the elevation is zero everywhere) are
+compared with ``CA_body = 0``; the runs in waves can no longer be, since the buoyancy takes the
+elevation at the hull's waterline (docs/model-decisions.md), and their recorded references are kept
+in the file for the record only. The kernels in waves are checked against the numpy code one step at
+a time in tests/test_kernels_reference.py.
 """
 from pathlib import Path
 
@@ -26,10 +33,9 @@ COLS = list(REF["columns"])
 TIGHT = {"coupling_rel_tol": 1e-11, "coupling_iterations": 12}
 CASES = {
     "case1_free": ("case1", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
-    "case1_waves": ("case1", TIGHT, {}),
-    "case2_waves": ("case2", TIGHT, {"Hs": 4.5}),
     "case2_free": ("case2", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
 }
+FIRST_ROUND = {"CA_body": 0.0}     # the numpy code's hull: no added mass
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +46,8 @@ def fmu_dir(built_fmus):
 @pytest.mark.parametrize("name", list(CASES))
 def test_600s_run_matches_the_numpy_implementation(fmu_dir, tmp_path, name):
     preset, run, waves = CASES[name]
-    sc = load_scenario(preset).with_overrides({"run": {"duration": 600.0, **run}, "waves": waves})
+    sc = load_scenario(preset).with_overrides({"run": {"duration": 600.0, **run}, "waves": waves,
+                                                "hull": FIRST_ROUND})
     res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), tmp_path, progress=False).run()
     assert res.status == "completed", res.message
     d = np.genfromtxt(tmp_path / "timeseries.csv", delimiter=",", names=True)[::5]

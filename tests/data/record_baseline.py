@@ -3,10 +3,13 @@
     python tests/data/record_baseline.py [--out tests/data/baseline]
 
 Runs through the command line only (so that the script outlives any reorganisation of the
-modules): Case 1 and Case 2 with the beam and the spring tendon over 60 s, the explicit Jacobi
-exchange and the monolithic reference over 20 s, the quick reproduction's ``results.json`` and the
-SSP export of both cases. ``tests/test_baseline.py`` runs the same commands and compares.
-Re-record (and say why in the commit) only when a change is meant to alter results.
+modules): Case 1 and Case 2 (at Hs 2 m, where its hull lasts) with the beam and the spring tendon
+over 60 s, Case 1 in a current, the explicit Jacobi exchange and the monolithic reference over 20 s,
+the quick reproduction's ``results.json`` and the SSP export of both cases.
+``tests/test_baseline.py`` runs the same commands and compares. Re-record (and say why in the
+commit) only when a change is meant to alter results. Recorded before the reorganisation into rooms
+(which left them identical), and again for the hull's added mass, the elevation at its waterline and
+the current (docs/model-decisions.md), which changed them.
 """
 from __future__ import annotations
 
@@ -22,8 +25,9 @@ from pathlib import Path
 RUNS = {
     "case1-beam": ["case1", "--tendon", "beam", "--duration", "60"],
     "case1-spring": ["case1", "--tendon", "spring", "--duration", "60"],
-    "case2-beam": ["case2", "--tendon", "beam", "--duration", "60"],
-    "case2-spring": ["case2", "--tendon", "spring", "--duration", "60"],
+    "case2-beam": ["case2", "--tendon", "beam", "--hs", "2", "--duration", "60"],
+    "case2-spring": ["case2", "--tendon", "spring", "--hs", "2", "--duration", "60"],
+    "case1-current": ["case1-current", "--duration", "60"],
     "light-hull-jacobi": ["light-hull", "--coupling", "explicit-jacobi", "--dt", "0.005", "--output-interval", "0.05", "--duration", "20"],
     "case1-monolithic": ["case1", "--solver", "monolithic", "--duration", "20"],
 }
