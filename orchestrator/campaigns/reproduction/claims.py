@@ -121,10 +121,17 @@ def case_responses(ev: Evidence) -> None:
     a1, a2 = A("case1-all-hs9"), A("case2-all-hs9")
     if a1 and a2 and a1["data"] is not None and a2["data"] is not None:
         r12, t1 = std_ratio(a2, a1, "hull_surge_m", t0)
-        claim("2a", "Case 2: surge amplitudes larger than Case 1 (Hs 9 m, waves on hull and tendon)",
-              "larger", f"std(surge) Case 2 / Case 1 = {r12:.3g} over {t0:g}-{t1:g} s", bool(r12 > 1.0),
-              "Compared over the same window and sea (same seed); Case 2 at Hs 9 m stops when its hull "
-              "floods (claim 5).")
+        if math.isfinite(r12):
+            claim("2a", "Case 2: surge amplitudes larger than Case 1 (Hs 9 m, waves on hull and tendon)",
+                  "larger", f"std(surge) Case 2 / Case 1 = {r12:.3g} over {t0:g}-{t1:g} s", bool(r12 > 1.0),
+                  "Compared over the same window and sea (same seed); Case 2 at Hs 9 m stops when its hull "
+                  "floods (claim 5).")
+        else:
+            claim("2a", "Case 2: surge amplitudes larger than Case 1 (Hs 9 m, waves on hull and tendon)",
+                  "larger", f"n/a: the Case 2 hull floods at {a2['end_time_s']:g} s, before the analysis "
+                  f"window starts at {t0:g} s", None,
+                  "With its added mass the tilted Case 2 hull pitches at 0.10 Hz, inside the PM band of Hs 9 m, "
+                  "and floods its top within the first minute (docs/model-decisions.md).")
     a2 = A(f"case2-all-hs{CASE2_SEA}") or a2
     fr2 = a2["stats"]["hull_surge_m"]["peak_frequency_hz"] if a2 and a2["stats"] else math.nan
     fp2 = a2["stats"]["hull_pitch_rad"]["peak_frequency_hz"] if a2 and a2["stats"] else math.nan
@@ -184,6 +191,13 @@ def tendon_wave_loads(ev: Evidence) -> None:
             if not (h and a and h["data"] is not None and a["data"] is not None):
                 continue
             r, t1 = std_ratio(a, h, "hull_surge_m", t0)
+            if not math.isfinite(r):
+                claim("4", f"{'Case 1' if case == 'case1' else 'Case 2'}: wave forces on the tendon "
+                      f"{'significantly increase' if want == 'increase' else 'do not increase'} the surge "
+                      f"amplitude (Hs {hs} m)", "increase" if want == "increase" else "no change",
+                      f"n/a: the hull floods at {min(a['end_time_s'], h['end_time_s']):g} s, before the analysis "
+                      f"window starts at {t0:g} s", None, "The run stops where the model's range ends (claim 5).")
+                continue
             if want == "increase":
                 holds = bool(r > JUDGE["significant_ratio"])
                 text = "Case 1: wave forces on the tendon significantly increase the surge amplitude"
