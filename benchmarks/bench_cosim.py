@@ -9,7 +9,7 @@ Run:  python benchmarks/bench_cosim.py [--duration 3600] [--cases case1,case2,sp
 - Each case is a ``tlp-cosim run`` of 1 hour of sea (``--duration``) with the FMUs built beforehand
   and the compiled kernels cached (the compile time is measured apart, ``--compile``): Case 1
   (default: waves on hull and tendon, Hs 9 m, beam tendon of 50 nodes, macro step 0.05 s), Case 2
-  (Hs 4.5 m: at 9 m its hull floods), the spring tendon under Case 1, and Case 1 with 100 nodes.
+  (Hs 2 m: at 3 m and above its hull floods), the spring tendon under Case 1, and Case 1 with 100 nodes.
 - Where the time goes: the wall time inside each FMU's calls, split into its physics (the FMU's own
   ``physics_wall_time`` output) and the rest (FMI calls and the adapter), and the master's.
 - The monolithic reference integrates the same physics at the same macro step, in the same process,
@@ -45,7 +45,7 @@ from orchestrator.app.scenario import load_scenario  # noqa: E402
 
 CASES = {
     "case1": ("case1", {}),
-    "case2": ("case2", {"waves": {"Hs": 4.5}}),
+    "case2": ("case2", {"waves": {"Hs": 2.0}}),
     "spring": ("case1", {"tendon": {"model": "spring"}}),
     "nodes100": ("case1", {"build": {"tendon_nodes": 100}}),
 }
