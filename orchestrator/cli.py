@@ -52,14 +52,16 @@ def _cmd_modes(args) -> int:
                                                       "build": {"tendon_nodes": args.nodes}})
     res = natural_modes(sc, n_modes=max(args.n, 1) if not args.all else 10**6)
     print(f"{sc.name}, {res.tendon_model} tendon: static equilibrium pitch {res.equilibrium_pitch_rad:.4f} rad, "
-          f"top tension {res.equilibrium_tension_N:.4g} N")
-    print(f"{'mode':>4} {'f [Hz]':>10} {'period [s]':>10}  {'kind':10} {'surge part.':>11} {'pitch part.':>11}")
+          f"top tension {res.equilibrium_tension_N:.4g} N"
+          + (f", hinge offset {res.equilibrium_offset_m:.4g} m (current)" if res.equilibrium_offset_m else ""))
+    print(f"{'mode':>4} {'f [Hz]':>10} {'period [s]':>10}  {'kind':15} {'energy: tendon':>14} {'hull surge':>10} "
+          f"{'hull pitch':>10}")
     shown = res.modes if args.all else res.modes[:args.n]
     for i, m in enumerate(shown, start=1):
-        print(f"{i:4d} {m.frequency_hz:10.5f} {1 / m.frequency_hz:10.3f}  {m.label:10} "
-              f"{m.surge_participation:11.3f} {m.pitch_participation:11.3f}")
-    print(f"dominant in surge: {res.dominant('surge').frequency_hz:.5f} Hz; "
-          f"in pitch: {res.dominant('pitch').frequency_hz:.5g} Hz")
+        print(f"{i:4d} {m.frequency_hz:10.5f} {1 / m.frequency_hz:10.3f}  {m.label:15} {m.tendon_energy:14.3f} "
+              f"{m.hull_surge_energy:10.3f} {m.pitch_energy:10.3f}")
+    print(f"pendulum surge: {res.dominant('surge').frequency_hz:.5f} Hz; "
+          f"hull pitch: {res.dominant('pitch').frequency_hz:.5g} Hz")
     if args.json:
         d = res.as_dict()
         d["modes"] = [{**m.as_dict(), "shape": m.shape.tolist()} for m in res.modes]
