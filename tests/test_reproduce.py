@@ -36,13 +36,22 @@ def test_claims_table_is_filled_from_the_runs(report):
     ids = {c["claim"] for c in res["claims"]}
     assert {"1a", "1b", "1c", "2a", "2b", "3", "4", "5a", "5b", "6a", "6b"} <= ids
     for c in res["claims"]:
-        assert c["holds"] in (True, False), c
+        # n/a only where the run stopped before its analysis window
+        assert c["holds"] in (True, False) or (c["holds"] is None and c["ours"].startswith("n/a")), c
         assert re.search(r"\d", c["ours"]), c        # a number of ours in every row
         assert c["explanation"]
     # the numbers in the table are those of the analysis in the same file
     c1 = next(c for c in res["claims"] if c["claim"] == "1a")
     f1 = res["modes"]["case1-beam"]["dominant_surge_hz"]
     assert f"{f1:.4f}" in c1["ours"]
+    # both readings of the hull's mass, and the bound that rules 0.44 Hz out
+    f0 = res["modes"]["case1-beam-without-added-mass"]["dominant_surge_hz"]
+    assert f"{f0:.4f}" in c1["ours"] and "0.367 Hz" in c1["explanation"]
+    # claim 3 on Case 2, as the paper states it; claim 4 with the model's own volume scaling
+    c3 = next(c for c in res["claims"] if c["claim"] == "3")
+    assert "(Case 2)" in c3["statement"] and "Hs 2 m" in c3["ours"]
+    c4 = next(c for c in res["claims"] if c["claim"] == "4")
+    assert "volume factor 0.25" in c4["explanation"] and "429 times" in c4["explanation"]
     c5 = next(c for c in res["claims"] if c["claim"] == "5a")
     assert f"{res['equilibrium']['case2']['pitch_rad']:.4f}" in c5["ours"]
 
