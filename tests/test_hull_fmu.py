@@ -145,3 +145,15 @@ def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
         w.do_step(0.0, t)
         assert w.get(["eta_hull"])["eta_hull"] == pytest.approx(float(field.elevation(y_wl, t)), abs=1e-12)
         assert w.get(["eta"])["eta"] == pytest.approx(float(field.elevation(0.0, t)), abs=1e-12)
+
+
+def test_lateral_mass_is_the_hull_mass_plus_the_columns_added_mass(built_fmus):
+    """M_YY = M + m_a L_HS cos^2(phi) (the added mass acts normal to the axis), what the engine's
+    ``auto`` coupling choice takes; M alone with CA_body = 0."""
+    props = HullProperties(**CASE2)
+    e = stable_equilibrium(props, 470.0)
+    L = 30.0 / math.cos(e.pitch)
+    for ca, want in ((1.0, 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), (0.0, 4.53e6)):
+        with Slave(built_fmus["hull"], "hull") as s:
+            s.initialize(0.0, dict(CASE2, hinge_mode="fixed", CA_body=ca))
+            assert s.get(["lateral_mass"])["lateral_mass"] == pytest.approx(want, rel=1e-9)

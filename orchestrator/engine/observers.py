@@ -79,16 +79,15 @@ class Progress:
             self.stream.flush()
 
 
-class TimeSeriesObserver(Observer):
-    """The output row (``orchestrator.engine.outputs``) every ``every`` steps, and at the start, to a CSV."""
+class _PeriodicRecorder(Observer):
+    """Writes ``_write(system, t)`` to its CSV at the start and every ``every`` steps, closes it at the end."""
 
-    def __init__(self, path: Path, columns: list[str], every: int, tendon_length: float):
+    def __init__(self, path: Path, columns: list[str], every: int):
         self.rec = CsvRecorder(path, columns)
-        self.every, self.tendon_length = max(1, int(every)), float(tendon_length)
-        self.probe = columns[6]
+        self.every = max(1, int(every))
 
     def _write(self, system, t):
-        self.rec.write(output_row(t, system.sample(), self.tendon_length, self.probe))
+        raise NotImplementedError
 
     def started(self, system, t):
         self._write(system, t)
@@ -99,6 +98,18 @@ class TimeSeriesObserver(Observer):
 
     def finished(self, system, t):
         self.rec.close()
+
+
+class TimeSeriesObserver(_PeriodicRecorder):
+    """The output row (``orchestrator.engine.outputs``) every ``every`` steps, and at the start, to a CSV."""
+
+    def __init__(self, path: Path, columns: list[str], every: int, tendon_length: float):
+        super().__init__(path, columns, every)
+        self.tendon_length = float(tendon_length)
+        self.probe = columns[6]
+
+    def _write(self, system, t):
+        self.rec.write(output_row(t, system.sample(), self.tendon_length, self.probe))
 
 
 class ProgressObserver(Observer):
@@ -115,26 +126,15 @@ class ProgressObserver(Observer):
         self.progress.done()
 
 
-class TendonShapeObserver(Observer):
+class TendonShapeObserver(_PeriodicRecorder):
     """Snapshots of the tendon's node positions every ``every`` steps, to a long-format CSV
     (time_s, node, height_m, lateral_m: one row per node and instant). ``shape()`` of the system gives
     (heights [m], lateral displacements [m]) of the nodes, anchor excluded."""
 
     def __init__(self, path: Path, every: int):
-        self.rec = CsvRecorder(path, ["time_s", "node", "height_m", "lateral_m"])
-        self.every = max(1, int(every))
+        super().__init__(path, ["time_s", "node", "height_m", "lateral_m"], every)
 
-    def _snapshot(self, system, t):
+    def _write(self, system, t):
         x, y = system.shape()
         for i, (nx, ny) in enumerate(zip(x, y), start=1):
             self.rec.write({"time_s": t, "node": i, "height_m": nx, "lateral_m": ny})
-
-    def started(self, system, t):
-        self._snapshot(system, t)
-
-    def step_complete(self, system, n, t):
-        if n % self.every == 0:
-            self._snapshot(system, t)
-
-    def finished(self, system, t):
-        self.rec.close()

@@ -40,9 +40,8 @@ def solve2(J, r) -> np.ndarray:
     return np.array([(d * r[0] - b * r[1]) / det, (a * r[1] - c * r[0]) / det])
 
 
-class MotionBody:
-    """A body that takes the joint's end state (x, v: 4 numbers) and gives the step-average joint force
-    (on the tendon) with its derivative in that end state (the step impedance, 2 x 4)."""
+class _SavedState:
+    """What every body offers a coupling algorithm: its state saved, restored and freed."""
 
     def save(self):
         raise NotImplementedError
@@ -52,23 +51,19 @@ class MotionBody:
 
     def free(self, state):
         pass
+
+
+class MotionBody(_SavedState):
+    """A body that takes the joint's end state (x, v: 4 numbers) and gives the step-average joint force
+    (on the tendon) with its derivative in that end state (the step impedance, 2 x 4)."""
 
     def step_motion(self, t: float, h: float, end_state: np.ndarray):
         """Advance from t to t + h along a path to ``end_state``; return (force, Z)."""
         raise NotImplementedError
 
 
-class Body:
+class Body(_SavedState):
     """What a coupling algorithm needs from one side of the joint."""
-
-    def save(self):
-        raise NotImplementedError
-
-    def restore(self, state):
-        raise NotImplementedError
-
-    def free(self, state):
-        pass
 
     def step(self, t: float, h: float, lam: np.ndarray):
         """Advance from t to t + h with the joint force held; return (x, v, Cx, Cv)."""
@@ -90,8 +85,10 @@ class StepReport:
 class CouplingAlgorithm:
     """Base class: ``step(t, h)`` advances bodies ``a`` (hull) and ``b`` (tendon) by one macro step.
 
-    Subclasses implement ``_step_impl``. The base keeps the last force and
-    the history the predictor may use.
+    Subclasses implement ``_step_impl(t, h, sa, sb)`` with both bodies' states at the step's start
+    saved (``sa``, ``sb``, to restore between correctors). The base saves and frees them, and rolls
+    both bodies back when the step does not converge or raises; it keeps the last force and the
+    history the predictor may use.
     """
 
     name = "base"
@@ -124,7 +121,17 @@ class CouplingAlgorithm:
     def step(self, t: float, h: float) -> StepReport:
         """Advance both bodies by one step. A report with ``converged = False`` accepted nothing: the
         bodies are back at t, for the caller to retry smaller or stop."""
-        rep = self._step_impl(t, h)
+        sa, sb = self.a.save(), self.b.save()
+        try:
+            rep = self._step_impl(t, h, sa, sb)
+            if not rep.converged:
+                self._rollback(sa, sb)
+        except BaseException:
+            self._rollback(sa, sb)
+            raise
+        finally:
+            self.a.free(sa)
+            self.b.free(sb)
         if rep.converged:
             self.lam_prev, self.lam = self.lam, rep.force.copy()
             self._h_prev, self._h = self._h, h
@@ -139,7 +146,7 @@ class CouplingAlgorithm:
             except Exception:  # noqa: BLE001 - the first error is the one to report
                 pass
 
-    def _step_impl(self, t: float, h: float) -> StepReport:
+    def _step_impl(self, t: float, h: float, sa, sb) -> StepReport:
         raise NotImplementedError
 
     def _report(self, lam, xa, va, xb, vb, h, iterations):

@@ -27,34 +27,24 @@ class Ijcsa(CouplingAlgorithm):
         self.iterations = int(iterations)
         self.tol = float(tol)
 
-    def _step_impl(self, t, h):
-        sa, sb = self.a.save(), self.b.save()
-        try:
-            lam = self.predictor(h)
+    def _step_impl(self, t, h, sa, sb):
+        lam = self.predictor(h)
+        xa, va, Cxa, Cva = self.a.step(t, h, lam)
+        xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
+        done = 0
+        for k in range(self.iterations):
+            g = (va - vb) + self.beta * (xa - xb) / h
+            if self.tol > 0 and norm2(g) <= self.tol:
+                break
+            J = (Cva - Cvb) + self.beta / h * (Cxa - Cxb)
+            lam = lam - solve2(J, g)
+            self.a.restore(sa)
+            self.b.restore(sb)
             xa, va, Cxa, Cva = self.a.step(t, h, lam)
             xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
-            done = 0
-            for k in range(self.iterations):
-                g = (va - vb) + self.beta * (xa - xb) / h
-                if self.tol > 0 and norm2(g) <= self.tol:
-                    break
-                J = (Cva - Cvb) + self.beta / h * (Cxa - Cxb)
-                lam = lam - solve2(J, g)
-                self.a.restore(sa)
-                self.b.restore(sb)
-                xa, va, Cxa, Cva = self.a.step(t, h, lam)
-                xb, vb, Cxb, Cvb = self.b.step(t, h, lam)
-                done = k + 1
-            rep = self._report(lam, xa, va, xb, vb, h, done)
-            rep.tolerance = self.tol
-            # with no tolerance the scheme runs its fixed number of correctors: nothing to miss
-            rep.converged = not (self.tol > 0 and rep.residual > self.tol)
-            if not rep.converged:
-                self._rollback(sa, sb)
-        except BaseException:
-            self._rollback(sa, sb)
-            raise
-        finally:
-            self.a.free(sa)
-            self.b.free(sb)
+            done = k + 1
+        rep = self._report(lam, xa, va, xb, vb, h, done)
+        rep.tolerance = self.tol
+        # with no tolerance the scheme runs its fixed number of correctors: nothing to miss
+        rep.converged = not (self.tol > 0 and rep.residual > self.tol)
         return rep

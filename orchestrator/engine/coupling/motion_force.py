@@ -48,44 +48,34 @@ class MotionForceNewton(CouplingAlgorithm):
         self.iterations = int(iterations)
         self.rel_tol = float(rel_tol)
 
-    def _step_impl(self, t, h):
-        sa, sb = self.a.save(), self.b.save()
-        try:
-            lam = self.predictor(h) if self.iterations > 0 else self.lam.copy()
+    def _step_impl(self, t, h, sa, sb):
+        lam = self.predictor(h) if self.iterations > 0 else self.lam.copy()
+        xb, vb, Cx, Cv = self.b.step(t, h, lam)
+        R, Z = self.a.step_motion(t, h, np.concatenate([xb, vb]))
+        done = 0
+        for k in range(self.iterations):
+            r = R - lam
+            if norm2(r) <= self.rel_tol * max(norm2(lam), 1.0):
+                break
+            # J = Z dS/dlam - I, with dS/dlam = [Cx; Cv] (4 x 2)
+            J = Z[:, :2] @ Cx + Z[:, 2:] @ Cv
+            J[0, 0] -= 1.0
+            J[1, 1] -= 1.0
+            lam = lam - solve2(J, r)
+            self.a.restore(sa)
+            self.b.restore(sb)
             xb, vb, Cx, Cv = self.b.step(t, h, lam)
             R, Z = self.a.step_motion(t, h, np.concatenate([xb, vb]))
-            done = 0
-            for k in range(self.iterations):
-                r = R - lam
-                if norm2(r) <= self.rel_tol * max(norm2(lam), 1.0):
-                    break
-                # J = Z dS/dlam - I, with dS/dlam = [Cx; Cv] (4 x 2)
-                J = Z[:, :2] @ Cx + Z[:, 2:] @ Cv
-                J[0, 0] -= 1.0
-                J[1, 1] -= 1.0
-                lam = lam - solve2(J, r)
-                self.a.restore(sa)
-                self.b.restore(sb)
-                xb, vb, Cx, Cv = self.b.step(t, h, lam)
-                R, Z = self.a.step_motion(t, h, np.concatenate([xb, vb]))
-                done = k + 1
-            # the force the tendon felt was lam; the hull's was R: their difference is the coupling's error
-            e = float((R - lam) @ vb) * h
-            rep = StepReport(lam.copy(), norm2(R - lam), e, done, np.zeros(2))
-            if self.iterations == 0:
-                rep.force = R.copy()      # explicit: the hull's reaction is the next step's force
-                rep.force_used = lam.copy()
-            else:
-                rep.tolerance = self.rel_tol * max(norm2(lam), 1.0)
-                rep.converged = rep.residual <= rep.tolerance
-                if not rep.converged:
-                    self._rollback(sa, sb)
-        except BaseException:
-            self._rollback(sa, sb)
-            raise
-        finally:
-            self.a.free(sa)
-            self.b.free(sb)
+            done = k + 1
+        # the force the tendon felt was lam; the hull's was R: their difference is the coupling's error
+        e = float((R - lam) @ vb) * h
+        rep = StepReport(lam.copy(), norm2(R - lam), e, done, np.zeros(2))
+        if self.iterations == 0:
+            rep.force = R.copy()      # explicit: the hull's reaction is the next step's force
+            rep.force_used = lam.copy()
+        else:
+            rep.tolerance = self.rel_tol * max(norm2(lam), 1.0)
+            rep.converged = rep.residual <= rep.tolerance
         return rep
 
 
