@@ -15,9 +15,15 @@ class ParameterError(ValueError):
     """A parameter is outside the range for which the model is defined."""
 
     def __init__(self, name: str, value, allowed: str, unit: str = "", problem: str = "is out of range"):
-        self.name, self.value, self.allowed, self.unit = name, value, allowed, unit
+        self.name, self.value, self.allowed, self.unit, self.problem = name, value, allowed, unit, problem
         u = f" {unit}" if unit else ""
         super().__init__(f"parameter {name} = {value!r}{u} {problem}: allowed {allowed}")
+
+    def in_section(self, section: str) -> "ParameterError":
+        """The same error, its name qualified by ``section`` (``length`` -> ``hull.length``)."""
+        if "." in self.name:
+            return self
+        return ParameterError(f"{section}.{self.name}", self.value, self.allowed, self.unit, self.problem)
 
 
 class ModelAssumptionError(RuntimeError):
@@ -49,9 +55,11 @@ def check_range(name: str, value: float, lo: float = -math.inf, hi: float = math
     ``lo_open``/``hi_open`` make the bound strict. NaN is always refused.
     """
     try:
+        if isinstance(value, (bool, str, bytes)):
+            raise TypeError
         v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "a real number", unit) from None
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(name, value, "a real number", unit, problem="is not a number") from None
     ok_lo = v > lo if lo_open else v >= lo
     ok_hi = v < hi if hi_open else v <= hi
     if not (ok_lo and ok_hi) or math.isnan(v):
@@ -65,9 +73,12 @@ def check_range(name: str, value: float, lo: float = -math.inf, hi: float = math
 def check_int(name: str, value, lo: int, hi: int | None = None) -> int:
     """Return ``int(value)`` if it is an integer in ``[lo, hi]``, else raise."""
     allowed = f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {hi}]"
-    if isinstance(value, bool) or not float(value).is_integer():
-        raise ParameterError(name, value, allowed)
-    v = int(value)
+    try:
+        if isinstance(value, (bool, str, bytes)) or not float(value).is_integer():
+            raise TypeError
+        v = int(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(name, value, allowed, problem="is not an integer") from None
     if v < lo or (hi is not None and v > hi):
         raise ParameterError(name, value, allowed)
     return v

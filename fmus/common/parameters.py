@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from fmus.common.checks import check_int, check_range
+from fmus.common.checks import check_choice, check_int, check_range
 
 __all__ = ["Parameter", "param", "declared", "check_declared", "declare_on", "defaults"]
 
@@ -33,6 +33,7 @@ class Parameter:
     lo_open: bool = False
     hi_open: bool = False
     fmi: bool = True                   # False: fixed when the FMU is built (a size), not an FMI parameter
+    choices: tuple | None = None       # the allowed values of a str parameter
 
     def check(self, value, others=None, name: str | None = None):
         """``value`` if allowed, else :class:`~fmus.common.checks.ParameterError` naming it (as
@@ -50,23 +51,31 @@ class Parameter:
         if self.kind is float:
             return check_range(name, value, bound(self.lo, -math.inf), bound(self.hi, math.inf),
                                lo_open=self.lo_open, hi_open=self.hi_open, unit=self.unit)
+        if self.choices is not None:
+            return check_choice(name, value, self.choices)
         return value
 
     def describe(self) -> str:
         """The allowed range in words, for documentation."""
+        if self.choices is not None:
+            return "one of " + ", ".join(self.choices)
         if self.kind not in (int, float) or (self.lo is None and self.hi is None):
             return ""
-        lo = "-inf" if self.lo is None else f"{self.lo:g}" if not isinstance(self.lo, str) else self.lo
-        hi = "inf" if self.hi is None else f"{self.hi:g}" if not isinstance(self.hi, str) else self.hi
+        def text(b):
+            return b if isinstance(b, str) else str(b) if self.kind is int else f"{b:g}"
+
+        lo = "-inf" if self.lo is None else text(self.lo)
+        hi = "inf" if self.hi is None else text(self.hi)
         return f"{'(' if self.lo_open or self.lo is None else '['}{lo}, {hi}{')' if self.hi_open or self.hi is None else ']'}"
 
 
 def param(default, unit: str, description: str, lo=None, hi=None, *, lo_open: bool = False,
-          hi_open: bool = False, kind: type | None = None, fmi: bool = True):
+          hi_open: bool = False, kind: type | None = None, fmi: bool = True, choices: tuple | None = None):
     """A dataclass field declared as a model parameter."""
     kind = kind or type(default)
     return field(default=default, metadata={"parameter": dict(unit=unit, description=description, kind=kind, lo=lo,
-                                                                hi=hi, lo_open=lo_open, hi_open=hi_open, fmi=fmi)})
+                                                                hi=hi, lo_open=lo_open, hi_open=hi_open, fmi=fmi,
+                                                                choices=choices)})
 
 
 def declared(cls, fmi_only: bool = False) -> tuple[Parameter, ...]:

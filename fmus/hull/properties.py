@@ -38,26 +38,28 @@ class HullProperties:
     hht_alpha : HHT-alpha parameter of the integrator, in [-1/3, 0] (-0.05)
     """
 
-    length: float = param(50.0, "m", "Hull length LH", 0.0, lo_open=True)
-    outer_diameter: float = param(30.0, "m", "Outer diameter DH", 0.0, lo_open=True)
+    length: float = param(50.0, "m", "Hull length LH", 0.0, 1000.0, lo_open=True)
+    outer_diameter: float = param(30.0, "m", "Outer diameter DH", 0.0, 500.0, lo_open=True)
     inner_diameter: float = param(29.0, "m", "Inner diameter (not used by the dynamics)", 0.0, "outer_diameter",
                                   hi_open=True)
-    mass: float = param(453.0, "kg", "Hull mass M", 0.0, lo_open=True)
-    inertia_cm: float = param(171.0, "kg.m2", "Pitch moment of inertia about the centre of mass", 0.0, lo_open=True)
+    mass: float = param(453.0, "kg", "Hull mass M", 0.0, 1e12, lo_open=True)
+    inertia_cm: float = param(171.0, "kg.m2", "Pitch moment of inertia about the centre of mass", 0.0, 1e18,
+                                 lo_open=True)
     cm_height: float = param(25.0, "m", "Centre of mass above the hinge along the axis", 0.0, "length")
     volume_factor: float = param(0.25, "", "Factor on the submerged volume (paper: 0.25)", 0.0, 10.0, lo_open=True)
-    water_depth: float = param(500.0, "m", "Mean water level above the sea floor", 0.0, lo_open=True)
-    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0, lo_open=True)
-    g: float = param(9.81, "m/s2", "Gravity", 0.0, lo_open=True)
-    CD: float = param(1.0, "", "Morison drag coefficient of the column", 0.0)
-    CM: float = param(2.0, "", "Morison inertia coefficient of the column", 0.0)
+    water_depth: float = param(500.0, "m", "Mean water level above the sea floor", 0.0, 12000.0,
+                                  lo_open=True)
+    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0, 2000.0, lo_open=True)
+    g: float = param(9.81, "m/s2", "Gravity", 0.0, 30.0, lo_open=True)
+    CD: float = param(1.0, "", "Morison drag coefficient of the column", 0.0, 10.0)
+    CM: float = param(2.0, "", "Morison inertia coefficient of the column", 0.0, 10.0)
     CA_body: float = param(1.0, "", "Lateral added-mass coefficient of the submerged column on the hull's own "
-                           "acceleration (times volume_factor with inertia_volume_scaling)", 0.0)
+                           "acceleration (times volume_factor with inertia_volume_scaling)", 0.0, 10.0)
     inertia_volume_scaling: bool = param(True, "", "Apply volume_factor to the Morison inertia force too")
     n_strips: int = param(10, "", "Morison strips from the hinge to the free surface", 1, 10000, fmi=False)
     max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
                              hi_open=True)
-    max_substep: float = param(0.01, "s", "Largest internal time step", 0.0, lo_open=True)
+    max_substep: float = param(0.01, "s", "Largest internal time step", 1e-6, 1.0)
     hht_alpha: float = param(-0.05, "", "HHT-alpha of the integrator, in [-1/3, 0]", -1.0 / 3.0, 0.0)
 
     def __post_init__(self):

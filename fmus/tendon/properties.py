@@ -31,18 +31,18 @@ class TendonProperties:
         that held force are wrong for a heavy hull: docs/coupling.md)
     """
 
-    length: float = param(470.0, "m", "Unstretched tendon length l", 0.0, lo_open=True)
-    outer_diameter: float = param(0.6096, "m", "Outer diameter", 0.0, lo_open=True)
+    length: float = param(470.0, "m", "Unstretched tendon length l", 0.0, 12000.0, lo_open=True)
+    outer_diameter: float = param(0.6096, "m", "Outer diameter", 0.0, 20.0, lo_open=True)
     inner_diameter: float = param(0.5890, "m", "Inner diameter", 0.0, "outer_diameter", hi_open=True)
-    density: float = param(7800.0, "kg/m3", "Steel density", 0.0, lo_open=True)
-    youngs_modulus: float = param(204e9, "Pa", "Modulus of elasticity E", 0.0)
-    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0)
-    g: float = param(9.81, "m/s2", "Gravitational acceleration", 0.0, lo_open=True)
-    CD: float = param(1.0, "", "Morison drag coefficient", 0.0)
-    CM: float = param(2.0, "", "Morison inertia coefficient (added mass CM - 1)", 1.0)
+    density: float = param(7800.0, "kg/m3", "Steel density", 0.0, 30000.0, lo_open=True)
+    youngs_modulus: float = param(204e9, "Pa", "Modulus of elasticity E", 0.0, 1e13)
+    water_density: float = param(1025.0, "kg/m3", "Water density", 0.0, 2000.0)
+    g: float = param(9.81, "m/s2", "Gravitational acceleration", 0.0, 30.0, lo_open=True)
+    CD: float = param(1.0, "", "Morison drag coefficient", 0.0, 10.0)
+    CM: float = param(2.0, "", "Morison inertia coefficient (added mass CM - 1)", 1.0, 10.0)
     n_segments: int = param(50, "", "Finite-difference segments N", 2, 100000, fmi=False)
-    rayleigh_beta: float = param(0.0, "s", "Stiffness-proportional structural damping", 0.0)
-    max_substep: float = param(0.05, "s", "Largest internal time step", 0.0, lo_open=True)
+    rayleigh_beta: float = param(0.0, "s", "Stiffness-proportional structural damping", 0.0, 10.0)
+    max_substep: float = param(0.05, "s", "Largest internal time step", 1e-6, 1.0)
 
     def __post_init__(self):
         check_declared(self)
@@ -103,8 +103,8 @@ class TendonProperties:
 class SpringProperties:
     """The massless spring tendon: a straight link from the anchor to the hinge; SI units."""
 
-    length: float = param(470.0, "m", "Tendon length l", 0.0, lo_open=True)
-    EA: float = param(0.0, "N", "Axial stiffness; 0 for an inextensible chord", 0.0)
+    length: float = param(470.0, "m", "Tendon length l", 0.0, 12000.0, lo_open=True)
+    EA: float = param(0.0, "N", "Axial stiffness; 0 for an inextensible chord", 0.0, 1e15)
 
     def __post_init__(self):
         check_declared(self)

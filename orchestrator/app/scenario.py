@@ -9,19 +9,25 @@ paper gives one). Unknown keys are refused with their name.
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from fmus.common.checks import ParameterError, check_choice, check_int, check_range
-from fmus.common.parameters import declared, defaults
+from fmus.common.checks import ModelAssumptionError, ParameterError, check_range
+from fmus.common.parameters import declared
 from fmus.hull.properties import HullProperties
 from fmus.tendon.properties import SpringProperties, TendonProperties
-from fmus.waves.current import CurrentProfile, profile_code
-from fmus.waves.sea_parameters import SEA_PARAMETERS
+from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.hydrostatics import check_submergence, hydrostatics
+from fmus.waves.current import profile_code
+from fmus.waves.sea_parameters import make_wave_field
+from orchestrator.app import schema
+from orchestrator.app.schema import FORCING, TENDON_MODELS, WAVE_EVALUATION  # noqa: F401 - re-exported
 
-__all__ = ["Scenario", "load_scenario", "preset_names", "ScenarioError", "DEFAULTS"]
+__all__ = ["Scenario", "load_scenario", "preset_names", "ScenarioError", "DEFAULTS", "FORCING",
+           "TENDON_MODELS", "WAVE_EVALUATION"]
 
 
 class ScenarioError(ValueError):
@@ -33,28 +39,20 @@ class ScenarioError(ValueError):
 _HULL_KEYS = tuple(p.name for p in declared(HullProperties, fmi_only=True))
 _BEAM_KEYS = tuple(p.name for p in declared(TendonProperties, fmi_only=True))
 _SPRING_KEYS = tuple(p.name for p in declared(SpringProperties))
-# where a scenario's default differs from the FMU's: a run starts from rest, so its sea ramps in
-SCENARIO_SEA_DEFAULTS = {"ramp_time": 20.0}
 
-DEFAULTS = {
-    "scenario": {"name": "custom", "description": ""},
-    "hull": defaults(HullProperties),
-    "tendon": {**defaults(TendonProperties), **defaults(SpringProperties), "model": "beam", "probe_height": 282.0},
-    "waves": {**{p.name: p.default for p in SEA_PARAMETERS}, **SCENARIO_SEA_DEFAULTS},
-    "run": {"duration": 600.0, "macro_step": 0.05, "output_interval": 0.1, "forcing": "all",
-            "coupling": "auto", "coupling_iterations": 15, "coupling_rel_tol": 1e-6, "coupling_joint_tol": 1e-9,
-            "coupling_beta": 0.5,
-            "initial_offset": 0.0, "displaced_kinematics": False, "shape_interval": 0.0,
-            "wave_evaluation": "local", "coupling_max_halvings": 4},
-    "build": {"tendon_nodes": 50, "hull_strips": 10},
-}
+DEFAULTS = schema.defaults()
+"""{section: {key: default}}: the schema's (``orchestrator/app/schema.py``)."""
 
-FORCING = ("none", "hull", "all")
-WAVE_EVALUATION = ("local", "fmu")
-"""Where the bodies' wave kinematics are computed: ``local`` (default), inside the hull and tendon
-FMUs from the same sea parameters (no 240 values through FMI per step); ``fmu``, by the waves FMU,
-connected to the bodies as in ``system.toml``. The same sea, bit for bit (tests/test_local_waves.py)."""
-TENDON_MODELS = ("beam", "spring")
+# What a run may cost, checked before it starts (each follows from the inputs: a typo of a few
+# characters must not hang the machine or exhaust its memory).
+MAX_STEPS = 10**8
+"""Macro steps and internal substeps of one run (about a day of wall time for the beam)."""
+MAX_ROWS = 10**7
+"""Rows of one time series (about 4 GB of CSV)."""
+STEPS_PER_WAVE_PERIOD = 20
+"""Macro steps per shortest wave period below which a run is warned about: the coupling's error is
+about 1 % at the default step (20 per period of omega_max = 2 pi rad/s, docs/benchmarks.md) and grows
+with the square of the step."""
 
 
 def preset_names() -> list[str]:
@@ -69,14 +67,24 @@ def _read(source: str) -> tuple[dict, str]:
     elif path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ScenarioError(f"scenario file not found: {source}")
-        text, origin = path.read_text(), str(path)
+        origin = str(path)
+        try:
+            text = path.read_bytes().decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(f"{origin}: not UTF-8 text (byte {exc.start}): TOML files are UTF-8") from None
+        except OSError as exc:
+            raise ScenarioError(f"{origin}: cannot be read: {exc.strerror}") from None
     else:
-        raise ScenarioError(f"unknown scenario {source!r}: give a preset ({', '.join(preset_names())}) "
+        raise ScenarioError(f"unknown scenario {_short(source)}: give a preset ({', '.join(preset_names())}) "
                             "or a .toml file")
     try:
         return tomllib.loads(text), origin
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: malformed TOML: {exc}") from None
+
+
+def _short(text: str) -> str:
+    return repr(text) if len(text) <= 80 else repr(text[:60]) + f"... ({len(text)} characters)"
 
 
 @dataclass
@@ -127,47 +135,100 @@ class Scenario:
 
 
 def _validate(d: dict, origin: str) -> Scenario:
+    """Every key typed and bounded (the schema), then what relates keys, what a run would cost and
+    whether the model has a taut static equilibrium: all before any FMU is loaded."""
     try:
-        HullProperties.from_mapping({k: d["hull"][k] for k in _HULL_KEYS})
-        TendonProperties.from_mapping({k: d["tendon"][k] for k in _BEAM_KEYS})
-        SpringProperties(**{k: d["tendon"][k] for k in _SPRING_KEYS})
-        check_choice("tendon.model", d["tendon"]["model"], TENDON_MODELS)
-        check_range("tendon.probe_height", d["tendon"]["probe_height"], 0.0, d["tendon"]["length"], unit="m")
-        w = d["waves"]
-        check_range("waves.Hs", w["Hs"], 0.0, unit="m")
-        # the profile by name or code; the FMUs take the code
-        w["current_profile"] = profile_code(w["current_profile"])
-        CurrentProfile(w["current_profile"], w["current_speed"], w["current_bottom_speed"], w["current_exponent"],
-                       w["current_table"], w["depth"])
-        check_int("waves.seed", w["seed"], 0, 2**63 - 1)
-        check_int("waves.n_components", w["n_components"], 1)
-        check_range("waves.depth", w["depth"], 0.0, lo_open=True, unit="m")
-        r = d["run"]
-        check_range("run.duration", r["duration"], 0.0, lo_open=True, unit="s")
-        check_range("run.macro_step", r["macro_step"], 0.0, 10.0, lo_open=True, unit="s")
-        check_range("run.output_interval", r["output_interval"], r["macro_step"], unit="s")
-        check_choice("run.forcing", r["forcing"], FORCING)
-        check_choice("run.wave_evaluation", r["wave_evaluation"], WAVE_EVALUATION)
-        check_int("run.coupling_max_halvings", r["coupling_max_halvings"], 0, 12)
-        if r["shape_interval"] != 0.0:
-            check_range("run.shape_interval", r["shape_interval"], r["macro_step"], unit="s")
-        check_int("run.coupling_iterations", r["coupling_iterations"], 0, 50)
-        check_range("run.coupling_beta", r["coupling_beta"], 0.0, 2.0)
-        check_range("run.coupling_rel_tol", r["coupling_rel_tol"], 0.0, 1.0)
-        check_range("run.coupling_joint_tol", r["coupling_joint_tol"], 0.0, unit="m/s")
-        from orchestrator.engine.coupling import SCHEMES
-        check_choice("run.coupling", r["coupling"], SCHEMES)
-        check_int("build.tendon_nodes", d["build"]["tendon_nodes"], 2, 2000)
-        check_int("build.hull_strips", d["build"]["hull_strips"], 1, 1000)
-        if abs(w["depth"] - d["hull"]["water_depth"]) > 1e-9:
-            raise ParameterError("waves.depth", w["depth"], f"equal to hull.water_depth = {d['hull']['water_depth']}",
+        for section, values in d.items():
+            schema.check_types(section, values)
+        w, r, t, h = d["waves"], d["run"], d["tendon"], d["hull"]
+        w["current_profile"] = _in("waves", profile_code, w["current_profile"])
+        hull = _in("hull", HullProperties.from_mapping, {k: h[k] for k in _HULL_KEYS})
+        _in("tendon", TendonProperties.from_mapping, {k: t[k] for k in _BEAM_KEYS})
+        _in("tendon", lambda: SpringProperties(**{k: t[k] for k in _SPRING_KEYS}))
+        check_range("tendon.probe_height", t["probe_height"], 0.0, t["length"], unit="m")
+        # the sea as the FMUs will make it (a spectrum, its peak below omega_max, a current profile)
+        _in("waves", make_wave_field, w)
+        _check_steps(r, t, h)
+        if abs(w["depth"] - h["water_depth"]) > 1e-9:
+            raise ParameterError("waves.depth", w["depth"], f"equal to hull.water_depth = {h['water_depth']}",
                                  "m", problem="disagrees with the hull")
-        if d["tendon"]["length"] >= d["hull"]["water_depth"]:
-            raise ParameterError("tendon.length", d["tendon"]["length"],
-                                 f"< hull.water_depth = {d['hull']['water_depth']} m (the hinge is under water)", "m")
-    except ParameterError as exc:
+        if t["length"] >= h["water_depth"]:
+            raise ParameterError("tendon.length", t["length"],
+                                 f"< hull.water_depth = {h['water_depth']} m (the hinge is under water)", "m")
+        if abs(r["initial_offset"]) > 0.2 * t["length"]:
+            raise ParameterError("run.initial_offset", r["initial_offset"],
+                                 f"|offset| <= 0.2 tendon.length = {0.2 * t['length']:g} m (a small-angle start)",
+                                 "m")
+        _check_static_equilibrium(hull, t["length"])
+    except (ParameterError, schema.SchemaError) as exc:
         raise ScenarioError(f"{origin}: {exc}") from None
+    except (ValueError, ModelAssumptionError) as exc:  # the physics' own refusals (no equilibrium, a spectrum without a peak)
+        raise ScenarioError(f"{origin}: {' '.join(str(exc).split())}") from None
     return Scenario(d, origin)
+
+
+def _in(section: str, fn, *args):
+    """``fn(*args)``, its parameter errors naming their key with ``section``."""
+    try:
+        return fn(*args)
+    except ParameterError as exc:
+        raise exc.in_section(section) from None
+
+
+def _multiple(name: str, value: float, step: float) -> None:
+    k = value / step
+    if abs(k - round(k)) > 1e-9 * max(1.0, k):
+        raise ParameterError(name, value, f"a multiple of run.macro_step = {step:g} s (for example "
+                             f"{max(1, round(k)) * step:g} s)", "s", problem="cannot be honoured")
+
+
+def _check_steps(r: dict, t: dict, h: dict) -> None:
+    """Step settings that can be honoured exactly, at a cost that can be paid."""
+    dt, T = r["macro_step"], r["duration"]
+    if dt > T:
+        raise ParameterError("run.macro_step", dt, f"<= run.duration = {T:g} s", "s", problem="is longer than the run")
+    _multiple("run.duration", T, dt)
+    if r["output_interval"] < dt:
+        raise ParameterError("run.output_interval", r["output_interval"], f">= run.macro_step = {dt:g} s", "s")
+    _multiple("run.output_interval", r["output_interval"], dt)
+    if r["shape_interval"] != 0.0:
+        if r["shape_interval"] < dt:
+            raise ParameterError("run.shape_interval", r["shape_interval"], f"0 or >= run.macro_step = {dt:g} s", "s")
+        _multiple("run.shape_interval", r["shape_interval"], dt)
+    if T / r["output_interval"] > MAX_ROWS:
+        raise ParameterError("run.output_interval", r["output_interval"], f">= run.duration / {MAX_ROWS:.0e} = "
+                             f"{T / MAX_ROWS:g} s (at most {MAX_ROWS:.0e} rows)", "s", problem="costs too much")
+    for key, sub in (("hull.max_substep", h["max_substep"]), ("tendon.max_substep", t["max_substep"])):
+        n = T / min(sub, dt)
+        if n > MAX_STEPS:
+            raise ParameterError(key, sub, f"a run of at most {MAX_STEPS:.0e} steps: duration / min(max_substep, "
+                                 f"macro_step) = {n:.3g}", "s", problem="costs too much")
+
+
+def _check_static_equilibrium(hull: HullProperties, hinge_height: float) -> None:
+    """A hull that floats upright at a pitch it can hold and pulls its tendon taut: else no run starts
+    (the FMUs would refuse it at t = 0, after being loaded)."""
+    eq = stable_equilibrium(hull, hinge_height)
+    hs = hydrostatics(hull, hinge_height, eq.pitch)
+    check_submergence(hull, hs, eq.pitch, 0.0)
+    tension = hs.buoyancy - hull.mass * hull.g
+    if tension <= 0.0:
+        raise ParameterError("hull.mass", hull.mass, f"< buoyancy / g = {hs.buoyancy / hull.g:.4g} kg at rest "
+                             f"(a taut tendon; the tension would be {tension:.4g} N)", "kg", problem="sinks the hull")
+
+
+def step_warnings(sc: Scenario) -> list[str]:
+    """What a scenario can run but should not be trusted for, with the number that says why."""
+    out = []
+    w, r = sc["waves"], sc["run"]
+    if r["forcing"] != "none" and w["Hs"] > 0.0:
+        period = 2 * math.pi / w["omega_max"]
+        per = period / r["macro_step"]
+        if per < STEPS_PER_WAVE_PERIOD:
+            out.append(f"run.macro_step = {r['macro_step']:g} s gives {per:.3g} steps per period of the shortest "
+                       f"wave ({period:.3g} s at waves.omega_max = {w['omega_max']:.4g} rad/s); below "
+                       f"{STEPS_PER_WAVE_PERIOD} the coupling's error exceeds about 1 %")
+    return out
 
 
 def load_scenario(source: str) -> Scenario:
