@@ -4,11 +4,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from orchestrator.app import build as _build
 
 EXIT_FAILED_RUN = 1
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
 
 
 def _cmd_build(args) -> int:
@@ -19,7 +21,7 @@ def _cmd_build(args) -> int:
 
 def _cmd_run(args) -> int:
     from orchestrator.app.runner import default_out_dir, run_scenario
-    from orchestrator.app.scenario import load_scenario
+    from orchestrator.app.scenario import load_scenario, step_warnings
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon},
@@ -30,13 +32,16 @@ def _cmd_run(args) -> int:
                 "wave_evaluation": args.wave_evaluation},
         "build": {"tendon_nodes": args.nodes, "hull_strips": args.strips},
     })
+    for w in step_warnings(sc):
+        print(f"tlp-cosim run: warning: {w}", file=sys.stderr)
     out = args.out or default_out_dir(sc, args.solver)
     res = run_scenario(sc, out, solver=args.solver, fmu_dir=args.fmu_dir, progress=not args.quiet,
                        log=(lambda *a: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     if res.status != "completed":
-        print(f"tlp-cosim run: {res.message}", file=sys.stderr)
-        print(f"tlp-cosim run: results up to t = {res.end_time:g} s kept in {out}", file=sys.stderr)
-        return EXIT_FAILED_RUN
+        kept = f"results up to t = {res.end_time:g} s kept in {out}" if res.end_time > 0 else \
+            f"no step completed; run.json in {out}"
+        print(f"tlp-cosim run: {res.message}; {kept}", file=sys.stderr)
+        return EXIT_INTERRUPTED if res.status == "interrupted" else EXIT_FAILED_RUN
     print(f"{sc.name}: {res.end_time:g} s simulated in {res.wall_time:.1f} s wall "
           f"({res.end_time / max(res.wall_time, 1e-9):.1f} sim-s/s); results in {out}")
     return 0
@@ -94,17 +99,18 @@ def _cmd_ensemble(args) -> int:
         "tendon": {"model": args.tendon},
         "run": {"duration": args.duration, "forcing": args.forcing, "macro_step": args.dt},
         "build": {"tendon_nodes": args.nodes}})
-    seeds = parse_list(args.seeds, int)
-    hs = parse_list(args.hs, float) if args.hs else None
-    tp = parse_list(args.tp, float) if args.tp else None
-    if args.workers < 1:
-        raise ValueError(f"--workers {args.workers}: must be >= 1")
+    seeds = parse_list(args.seeds, int, "--seeds")
+    hs = parse_list(args.hs, float, "--hs") if args.hs else None
+    tp = parse_list(args.tp, float, "--tp") if args.tp else None
+    if not 1 <= args.workers <= 256:
+        raise ValueError(f"--workers {args.workers}: allowed 1 to 256")
     if not (0.0 <= args.transient < base["run"]["duration"]):
         raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
     reals = expand(base, seeds, hs, tp)
     out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
     info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=args.transient,
-                        fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr))
+                        fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
+                        retry_failed=not args.keep_failed)
     print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
           f"{info['skipped']} already done; {info['wall_time_s']:.0f} s wall; summary in {info['summary']}")
     return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
@@ -122,8 +128,8 @@ def _cmd_export_ssp(args) -> int:
         "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
         "run": {"forcing": args.forcing, "duration": args.duration, "initial_offset": args.offset},
         "build": {"tendon_nodes": args.nodes}})
-    if not args.dt > 0:
-        raise ValueError(f"--dt {args.dt}: the step must be > 0 s")
+    if not 0 < args.dt <= 1.0:
+        raise ValueError(f"--dt {args.dt}: the step must be in (0, 1] s")
     fmu_dir = args.fmu_dir or ensure_fmus(_build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"]),
                                           log=lambda m: print(m, file=sys.stderr))
     out = Path(args.out or f"{sc.name}.ssp")
@@ -219,6 +225,8 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
     e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_<tendon>_<forcing>)")
+    e.add_argument("--keep-failed", action="store_true",
+                   help="on a rerun, keep the realisations that failed instead of running them again")
     e.set_defaults(func=_cmd_ensemble)
 
     x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
@@ -239,28 +247,55 @@ def make_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _check_paths(args) -> None:
+    """Folders and files named on the command line, before anything is computed."""
+    fmu_dir = getattr(args, "fmu_dir", None)
+    if fmu_dir is not None and not Path(fmu_dir).is_dir():
+        raise FileNotFoundError(f"--fmu-dir {fmu_dir}: no such folder")
+    json_out = getattr(args, "json", None)
+    if json_out is not None and (Path(json_out).is_dir() or not Path(json_out).resolve().parent.is_dir()):
+        raise ValueError(f"--json {json_out}: not a file in an existing folder")
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.strerror:
+        return f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
+    text = str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
+    return " ".join(text.split()) or type(exc).__name__
+
+
 def main(argv=None) -> int:
+    """Run one command; every expected error is one line on stderr and exit 2 (bad input, a fault of
+    the setup), a run that stops inside the model exit 1, an interrupted one exit 130. Anything else
+    is a bug: one line too, exit 1, with the traceback only if TLP_COSIM_DEBUG is set."""
+    import zipfile
+
     parser = make_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
-    from orchestrator.engine.cosimulation import InterfaceError
     from orchestrator.app.scenario import ScenarioError
+    from orchestrator.campaigns.ensemble import SetupError
+    from orchestrator.engine.cosimulation import CouplingError, InterfaceError
     from orchestrator.engine.slave import FmuError
+    expected = (ScenarioError, InterfaceError, FmuError, SetupError, CouplingError, OSError, ValueError, KeyError,
+                zipfile.BadZipFile)
     try:
+        _check_paths(args)
         return args.func(args)
-    except (ScenarioError, InterfaceError, FileNotFoundError, ValueError, KeyError) as exc:
-        text = str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
-        msg = text.splitlines()[0] if text else type(exc).__name__
-        print(f"tlp-cosim {args.command}: error: {msg}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except FmuError as exc:
-        print(f"tlp-cosim {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"tlp-cosim {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except expected as exc:
+        print(f"tlp-cosim {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, unless asked for the traceback
+        if os.environ.get("TLP_COSIM_DEBUG"):
+            raise
+        print(f"tlp-cosim {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(a bug: please report it; TLP_COSIM_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_FAILED_RUN
 
 
 def entry():

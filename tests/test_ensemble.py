@@ -43,7 +43,7 @@ def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
         assert res.status == "completed"
         # the same time series, to the last written digit, whichever worker ran it
         assert (alone / "timeseries.csv").read_bytes() == \
-            (tmp_path / "ens" / "runs" / r.tag / "timeseries.csv").read_bytes()
+            (tmp_path / "ens" / "runs" / r.folder / "timeseries.csv").read_bytes()
         d = np.genfromtxt(alone / "timeseries.csv", delimiter=",", names=True)
         y = d["hull_surge_m"][d["time_s"] >= TRANSIENT]
         row = summary[summary["seed"] == r.key["seed"]].iloc[0]
@@ -55,8 +55,8 @@ def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_pat
     # a hull allowed only 0.01 rad of pitch: Hs 9 m breaks that within 8 s, Hs 0.5 m does not
     reals = expand(base().with_overrides({"hull": {"max_pitch": 0.01}}), [1], [0.5, 9.0])
     info = run_ensemble(reals, tmp_path / "ens", workers=2, transient=TRANSIENT, fmu_dir=fmu_dir, log=lambda *_: None)
-    rows = {json.loads((tmp_path / "ens" / "runs" / r.tag / "summary.json").read_text())["Hs_m"]:
-            json.loads((tmp_path / "ens" / "runs" / r.tag / "summary.json").read_text()) for r in reals}
+    rows = {json.loads((tmp_path / "ens" / "runs" / r.folder / "summary.json").read_text())["Hs_m"]:
+            json.loads((tmp_path / "ens" / "runs" / r.folder / "summary.json").read_text()) for r in reals}
     assert rows[0.5]["status"] == "completed"
     assert rows[9.0]["status"] == "failed" and "exceeds max_pitch" in rows[9.0]["message"]
     assert rows[9.0]["end_time_s"] < T

@@ -219,13 +219,19 @@ def add_documentation(fmu: Path, intro: str):
     from fmpy import read_model_description
     md = read_model_description(str(fmu))
     page = documentation_html(md, intro)
-    tmp = fmu.with_suffix(".tmp.zip")
-    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            if not item.filename.startswith("documentation/"):
-                zout.writestr(item, zin.read(item.filename))
-        zout.writestr("documentation/index.html", page)
-    os.replace(tmp, fmu)
+    # a temporary name of its own: two builds into one folder must not write one file
+    fd, tmp = tempfile.mkstemp(prefix=fmu.stem + ".", suffix=".tmp.zip", dir=fmu.parent)
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+            for item in zin.infolist():
+                if not item.filename.startswith("documentation/"):
+                    zout.writestr(item, zin.read(item.filename))
+            zout.writestr("documentation/index.html", page)
+        os.replace(tmp, fmu)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConfig(),
@@ -253,8 +259,15 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
                     del sys.modules[name]
     info = {"format": BUILD_FORMAT, "config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
-    (out / "build-info.json").write_text(json.dumps(info, indent=2))
+    _write_atomic(out / "build-info.json", json.dumps(info, indent=2))
     return built
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:
@@ -267,13 +280,17 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
         # of its own
         script = pkg.parent / f"{_script_name(spec, pkg.name, config)}.py"
         shutil.copy(pkg / spec.script, script)
-        path = FmuBuilder.build_FMU(
-            script, dest=out / f"{spec.model_identifier}.fmu",
-            project_files=[pkg], newargs=spec.init_args(config), **_FMU_OPTIONS)
-        intro = doc_root / spec.name / "intro.html"
-        add_documentation(Path(path), intro.read_text() if intro.is_file() else "")
-        built[spec.name] = Path(path)
-        log(f"built {spec.name:8s} -> {path}")
+        # built in a folder of this build's own, then moved in whole: another build into the same
+        # folder at the same time (two runs starting together) never sees a half-written FMU
+        final = out / f"{spec.model_identifier}.fmu"
+        with tempfile.TemporaryDirectory(prefix=".building-", dir=out) as private:
+            path = Path(FmuBuilder.build_FMU(script, dest=Path(private) / final.name, project_files=[pkg],
+                                             newargs=spec.init_args(config), **_FMU_OPTIONS))
+            intro = doc_root / spec.name / "intro.html"
+            add_documentation(path, intro.read_text() if intro.is_file() else "")
+            os.replace(path, final)
+        built[spec.name] = final
+        log(f"built {spec.name:8s} -> {final}")
     return built
 
 

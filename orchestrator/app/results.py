@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import platform
 from pathlib import Path
 
@@ -29,5 +30,12 @@ def write_run_json(path: Path, scenario, result) -> None:
     doc = {"status": result.status, "message": result.message, "end_time_s": result.end_time,
            "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
            "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
-           "timing_s": result.timing, "columns": result.columns, **result.extra}
-    path.write_text(json.dumps(doc, indent=2, default=float))
+           "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
+           **result.extra}
+    # whole or not at all (a full disk, a kill while writing): a temporary file moved in
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps(doc, indent=2, default=float))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -11,10 +11,11 @@ from orchestrator.app.results import write_run_json
 from orchestrator.engine.cosimulation import CoSimulation
 from orchestrator.engine.observers import ProgressObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import columns
-from orchestrator.engine.run_loop import RunResult, run_loop
+from orchestrator.engine.run_loop import RunResult, end_status, run_loop
 from orchestrator.engine.system import fmu_paths
 
-__all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError"]
+__all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check_fmus", "FmuMismatchError",
+           "prepare_out_dir", "OutDirError", "RESULT_FILES", "check_fmu_files", "FmuFileError"]
 
 
 
@@ -35,6 +36,33 @@ def ensure_fmus(config: _build.BuildConfig, base: Path = Path("build"), log=prin
 
 class FmuMismatchError(ValueError):
     """FMUs given with --fmu-dir that were built for other sizes or from other sources."""
+
+
+class FmuFileError(ValueError):
+    """An FMU file that is not one: truncated, not a zip archive, without a readable model description."""
+
+
+def check_fmu_files(paths: dict) -> None:
+    """Every FMU of ``paths`` opens and has a model description an FMI importer can read; else
+    :class:`FmuFileError` naming the file and what is wrong with it (before any is loaded)."""
+    import zipfile
+
+    from fmpy import read_model_description
+    for kind, path in paths.items():
+        try:
+            with zipfile.ZipFile(path) as z:
+                bad = z.testzip()
+            if bad is not None:
+                raise FmuFileError(f"{path}: a damaged member {bad}")
+            read_model_description(str(path))
+        except FmuFileError:
+            raise
+        except zipfile.BadZipFile as exc:
+            raise FmuFileError(f"{path}: not an FMU (not a zip archive: {exc})") from None
+        except OSError as exc:
+            raise FmuFileError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+        except Exception as exc:  # noqa: BLE001 - fmpy raises plain Exception and lxml errors
+            raise FmuFileError(f"{path}: not a valid FMU ({' '.join(str(exc).split())[:200]})") from None
 
 
 def check_fmus(paths: dict, sc) -> None:
@@ -65,6 +93,29 @@ def default_out_dir(sc, solver: str) -> Path:
     return Path("results") / f"{sc.name}_{tag}_{r['forcing']}_hs{w['Hs']:g}_seed{w['seed']}"
 
 
+RESULT_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json")
+"""What a run writes into its folder: a new run removes them first, so that nothing of an earlier
+run is ever read as this one's."""
+
+
+class OutDirError(OSError):
+    """A result folder that cannot be written: one line that names it."""
+
+
+def prepare_out_dir(out: Path) -> None:
+    """Make ``out`` ready for a new run's files, or raise :class:`OutDirError` saying why not: it is
+    a file, lies under a file, is read-only (before any FMU is loaded)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+        for name in RESULT_FILES:
+            (out / name).unlink(missing_ok=True)
+    except OSError as exc:
+        raise OutDirError(f"result folder {out}: cannot be written: {exc.strerror or exc}") from None
+
+
 def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | None = None) -> RunResult:
     """The monolithic reference (``orchestrator.reference.monolithic``) through the same run loop and
     observers as the co-simulation: the same ``timeseries.csv``."""
@@ -81,9 +132,7 @@ def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | 
         obs.insert(0, TimeSeriesObserver(out_dir / "timeseries.csv", cols,
                                          int(round(r["output_interval"] / model.dt)), tendon["length"]))
     end = run_loop(system, n, model.dt, obs, stop_on=(ModelAssumptionError,))
-    status, message = "completed", ""
-    if end.error is not None:
-        status, message = "failed", f"run stopped at t = {end.time:g} s: {end.error}"
+    status, message = end_status(end)
     return RunResult(status, out_dir, end.time, time.perf_counter() - t0, message, system.diag, {}, cols,
                      {"solver": "monolithic"})
 
@@ -94,6 +143,8 @@ def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress
     out = Path(out_dir) if out_dir is not None else None
     if solver not in ("cosim", "monolithic"):
         raise ValueError(f"unknown solver {solver!r}: choose 'cosim' or 'monolithic'")
+    if out is not None:
+        prepare_out_dir(out)
     res = run_monolithic(sc, out, progress) if solver == "monolithic" else \
         _run_cosimulation(sc, out, fmu_dir, progress, build_base, log)
     if out is not None:
@@ -109,9 +160,11 @@ def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
         if not d.is_dir():
             raise FileNotFoundError(f"--fmu-dir {d}: no such folder")
         paths = fmu_paths(d, sc["tendon"]["model"])
+        check_fmu_files(paths)
         check_fmus(paths, sc)
     else:
         paths = fmu_paths(ensure_fmus(cfg, build_base, log=log), sc["tendon"]["model"])
+        check_fmu_files(paths)
     if not _build.kernels_cached(paths["hull"]):
         log("compiling the physics kernels of these FMUs (numba; once per version of the sources, about "
             "20 s; cached in " + str(_build.kernel_cache_dir(paths["hull"]).parent) + ")")

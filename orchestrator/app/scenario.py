@@ -9,6 +9,9 @@ paper gives one). Unknown keys are refused with their name.
 from __future__ import annotations
 
 import copy
+import functools
+import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass
@@ -109,6 +112,13 @@ class Scenario:
                     d[section][k] = v
         return _validate(d, self.origin)
 
+    def identity(self) -> str:
+        """SHA-256 of every resolved setting that can change a result (all but the description): two
+        runs of one identity give the same rows."""
+        d = copy.deepcopy(self.data)
+        d["scenario"].pop("description", None)
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=float).encode()).hexdigest()
+
     def hull_parameters(self) -> dict:
         return {k: self.data["hull"][k] for k in _HULL_KEYS}
 
@@ -205,6 +215,7 @@ def _check_steps(r: dict, t: dict, h: dict) -> None:
                                  f"macro_step) = {n:.3g}", "s", problem="costs too much")
 
 
+@functools.lru_cache(maxsize=64)   # an ensemble checks one hull for every seed
 def _check_static_equilibrium(hull: HullProperties, hinge_height: float) -> None:
     """A hull that floats upright at a pitch it can hold and pulls its tendon taut: else no run starts
     (the FMUs would refuse it at t = 0, after being loaded)."""

@@ -8,10 +8,13 @@ Design:
   pythonfmu caches modules per process), writes its result folder under a
   temporary name and renames it when finished, so a folder
   ``runs/<tag>/`` exists only complete. A rerun of the same command skips
-  every tag whose folder exists: an interrupted ensemble loses nothing done.
+  every realisation whose folder exists with the same resolved scenario (its hash names the folder):
+  an interrupted ensemble loses nothing done, and a rerun with other settings reuses nothing.
+  Failed realisations are retried unless asked not to.
 * A realisation that fails inside the model (slack tendon, flooded hull)
   is a result, recorded with its reason; a worker that dies is replaced by
-  Dask and its task rerun (``retries``).
+  Dask and its task rerun (``retries``). A fault of the setup (FMUs that do
+  not load, a folder no worker can write) stops the whole ensemble.
 * A realisation is defined by its scenario alone: the seed sets the random
   phases, so seed s gives the same time series alone, in an ensemble, on
   any worker.
@@ -36,7 +39,7 @@ from scipy import stats as sstats
 from orchestrator.analysis.response_statistics import response_statistics
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
-           "gumbel_fit", "SUMMARY_COLUMNS"]
+           "gumbel_fit", "SUMMARY_COLUMNS", "SetupError", "MAX_REALISATIONS"]
 
 # the responses summarised per realisation: column, short name
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
@@ -46,10 +49,27 @@ SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
 
+MAX_REALISATIONS = 10000
+"""Realisations of one ensemble, checked before any is expanded (10000 three-hour runs are about
+four CPU-years of this machine)."""
+
+
+class SetupError(RuntimeError):
+    """A fault of the ensemble's setup (FMUs that do not load, a folder a worker cannot see): no
+    realisation can run, so the ensemble stops instead of recording each as failed."""
+
+
 @dataclass
 class Realisation:
     tag: str
     scenario: object      # a resolved Scenario
+
+    @property
+    def folder(self) -> str:
+        """``runs/<folder>``: the tag and the hash of every resolved setting (``Scenario.identity``), so
+        that a rerun with another duration, step, forcing or node count never takes an old result
+        for its own."""
+        return f"{self.tag}-{self.scenario.identity()[:12]}"
 
     @property
     def key(self) -> dict:
@@ -57,26 +77,43 @@ class Realisation:
         return {"Hs_m": float(w["Hs"]), "Tp_s": float(w["Tp"]), "seed": int(w["seed"])}
 
 
-def parse_list(text: str, kind=float) -> list:
-    """``"1-4,7"`` -> [1, 2, 3, 4, 7] for integers; ``"6,9"`` -> [6.0, 9.0] for floats."""
-    out = []
+def parse_list(text: str, kind=float, name: str = "list") -> list:
+    """``"1-4,7"`` -> [1, 2, 3, 4, 7] for integers; ``"6,9"`` -> [6.0, 9.0] for floats. ``name`` (the
+    option) names the list in errors; at most :data:`MAX_REALISATIONS` items, counted before any
+    range is expanded."""
+    out, count = [], 0
+    what = "an integer" if kind is int else "a number"
     for part in str(text).split(","):
         part = part.strip()
         if not part:
             continue
         if kind is int and "-" in part[1:]:
-            a, b = part.split("-", 1) if not part.startswith("-") else (part, part)
-            a, b = int(a), int(b)
+            a, b = part[0] + part[1:].split("-", 1)[0], part[1:].split("-", 1)[1]
+            try:
+                a, b = int(a), int(b)
+            except ValueError:
+                raise ValueError(f"{name} {text!r}: range {part!r} is not two integers a-b") from None
             if b < a:
-                raise ValueError(f"range {part!r}: the end is below the start")
+                raise ValueError(f"{name} {text!r}: range {part!r}: the end is below the start")
+            count += b - a + 1
+            if count > MAX_REALISATIONS:
+                break
             out.extend(range(a, b + 1))
         else:
             try:
-                out.append(kind(part))
+                v = kind(part)
             except ValueError:
-                raise ValueError(f"{part!r} is not a{'n integer' if kind is int else ' number'}") from None
+                raise ValueError(f"{name} {text!r}: {part!r} is not {what}") from None
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ValueError(f"{name} {text!r}: {part!r} is not finite")
+            count += 1
+            out.append(v)
+        if count > MAX_REALISATIONS:
+            break
+    if count > MAX_REALISATIONS:
+        raise ValueError(f"{name} {text!r}: more than {MAX_REALISATIONS} values")
     if not out:
-        raise ValueError(f"empty list {text!r}")
+        raise ValueError(f"{name} {text!r}: empty list")
     return out
 
 
@@ -84,6 +121,10 @@ def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
     """Every combination of seed, Hs and Tp on the base scenario (None: the base's value)."""
     hs_list = hs_list or [base["waves"]["Hs"]]
     tp_list = tp_list or [base["waves"]["Tp"]]
+    n = len(hs_list) * len(tp_list) * len(seeds)
+    if n > MAX_REALISATIONS:
+        raise ValueError(f"the grid has {n} realisations ({len(seeds)} seeds x {len(hs_list)} Hs x {len(tp_list)} "
+                         f"Tp): at most {MAX_REALISATIONS}")
     out = []
     for hs in hs_list:
         for tp in tp_list:
@@ -121,34 +162,39 @@ def _summarise(sc, tag: str, run_dir: Path, res, transient: float) -> dict:
     return row
 
 
-def run_realisation(data: dict, origin: str, tag: str, out_root: str, fmu_dir: str | None,
-                    transient: float) -> dict:
-    """Run one realisation into ``out_root/runs/<tag>`` (atomically) and return its summary row.
-    Runs on a Dask worker; skips a realisation whose folder already exists."""
+def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
+                    transient: float, fmu_dir_given: bool = True) -> dict:
+    """Run one realisation into ``out_root/runs/<folder>`` (atomically) and return its summary row.
+    Runs on a Dask worker; skips a realisation whose folder already exists. A fault of the setup (the
+    FMUs, the folders) raises :class:`SetupError`; what the model does (a slack tendon) is a result."""
     from orchestrator.app.runner import run_scenario
     from orchestrator.app.scenario import Scenario
     runs = Path(out_root) / "runs"
-    final = runs / tag
+    final = runs / folder
     done = final / "summary.json"
     if done.is_file():
         return {**json.loads(done.read_text()), "skipped": True}
-    runs.mkdir(parents=True, exist_ok=True)
-    tmp = runs / f".{tag}.partial-{uuid.uuid4().hex[:8]}"
+    if fmu_dir and not Path(fmu_dir).is_dir():
+        if fmu_dir_given:
+            raise SetupError(f"--fmu-dir {fmu_dir}: not a folder on worker {socket.gethostname()}")
+        fmu_dir = None      # the default build of the submitting machine: a remote worker builds its own
+    tmp = runs / f".{folder}.partial-{uuid.uuid4().hex[:8]}"
     sc = Scenario(data, origin)
-    fmus = fmu_dir if fmu_dir and Path(fmu_dir).is_dir() else None   # a remote worker builds its own
     try:
-        res = run_scenario(sc, tmp, fmu_dir=fmus, progress=False, log=lambda *_: None)
-        row = _summarise(sc, tag, tmp, res, transient)
-    except Exception as exc:       # a bad input or an FMU that would not load: a result, not a crash
+        runs.mkdir(parents=True, exist_ok=True)
+        res = run_scenario(sc, tmp, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
+    except Exception as exc:       # noqa: BLE001 - the FMUs would not load, a folder cannot be written
         shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        from orchestrator.engine.cosimulation import RunResult
-        res = RunResult("failed", tmp, 0.0, 0.0, f"{type(exc).__name__}: {exc}", {}, {})
-        row = _summarise(sc, tag, tmp, res, transient)
+        raise SetupError(f"{tag}: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+    if res.extra.get("setup_failed"):
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise SetupError(f"{tag}: {' '.join(res.message.split())}")
+    row = _summarise(sc, tag, tmp, res, transient)
+    row["scenario_sha256"] = sc.identity()
     (tmp / "summary.json").write_text(json.dumps(row, indent=1))
     try:
         os.rename(tmp, final)       # atomic: the folder appears complete or not at all
-    except OSError:                 # another worker finished the same tag first
+    except OSError:                 # another worker finished the same realisation first
         shutil.rmtree(tmp, ignore_errors=True)
         return {**json.loads(done.read_text()), "skipped": True}
     return row
@@ -226,46 +272,82 @@ def _write_csv(path: Path, rows: list[dict], columns=None):
     os.replace(tmp, path)
 
 
+def _done(out: Path, r: Realisation) -> dict | None:
+    p = out / "runs" / r.folder / "summary.json"
+    if not p.is_file():
+        return None
+    row = json.loads(p.read_text())
+    return row if row.get("scenario_sha256") == r.scenario.identity() else None
+
+
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                  transient: float = 60.0, retries: int = 2, fmu_dir: str | Path | None = None, log=print,
-                 mpm_durations=(10800.0,)) -> dict:
+                 mpm_durations=(10800.0,), retry_failed: bool = True) -> dict:
     """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
-    ``scheduler``), skipping those already in ``out/runs``; write ``summary.csv`` (one row per
-    realisation) and ``ensemble_statistics.csv`` (one row per sea state). Returns counts and paths."""
+    ``scheduler``), skipping those already in ``out/runs`` with the same resolved scenario (and, with
+    ``retry_failed`` False, those that failed); write ``summary.csv`` (one row per realisation) and
+    ``ensemble_statistics.csv`` (one row per sea state). Returns counts and paths. A setup fault in
+    any task stops the ensemble with :class:`SetupError`; what was finished is kept."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     from orchestrator.app import build as _build
-    from orchestrator.app.runner import ensure_fmus
+    from orchestrator.app.runner import check_fmu_files, ensure_fmus, fmu_paths
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     for stale in (out / "runs").glob(".*.partial-*"):      # left by an interrupted run: never complete
         shutil.rmtree(stale, ignore_errors=True)
-    if fmu_dir is None:
+    given = fmu_dir is not None
+    if given:
+        if not Path(fmu_dir).is_dir():
+            raise SetupError(f"--fmu-dir {fmu_dir}: no such folder")
+    else:
         b = realisations[0].scenario["build"]
         fmu_dir = ensure_fmus(_build.BuildConfig(b["tendon_nodes"], b["hull_strips"]), log=log)
     fmu_dir = str(Path(fmu_dir).resolve())
-    todo = [r for r in realisations if not (out / "runs" / r.tag / "summary.json").is_file()]
-    skipped = len(realisations) - len(todo)
-    log(f"ensemble: {len(realisations)} realisations, {skipped} already done, {len(todo)} to run")
+    try:
+        check_fmu_files(fmu_paths(Path(fmu_dir), realisations[0].scenario["tendon"]["model"]))
+    except (OSError, ValueError) as exc:
+        raise SetupError(str(exc)) from None
+    todo, skipped, retried = [], 0, 0
+    for r in realisations:
+        row = _done(out, r)
+        if row is None or (retry_failed and row.get("status") == "failed"):
+            if row is not None:
+                shutil.rmtree(out / "runs" / r.folder, ignore_errors=True)
+                retried += 1
+            todo.append(r)
+        else:
+            skipped += 1
+    log(f"ensemble: {len(realisations)} realisations, {skipped} already done, {len(todo)} to run"
+        + (f" ({retried} failed before, retried)" if retried else ""))
     cluster = None
     t0 = time.perf_counter()
     if todo:
         if scheduler:
-            client = Client(scheduler)
+            try:
+                client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise SetupError(f"--scheduler {scheduler}: cannot connect ({type(exc).__name__}: "
+                                 f"{' '.join(str(exc).split())[:200]})") from None
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=40)
             client = Client(cluster)
         try:
-            futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, str(out.resolve()),
-                                  fmu_dir, transient, key=f"tlp-{r.tag}-{uuid.uuid4().hex[:6]}",
-                                  retries=retries, pure=False) for r in todo]
+            futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, r.folder,
+                                  str(out.resolve()), fmu_dir, transient, given,
+                                  key=f"tlp-{r.tag}-{uuid.uuid4().hex[:6]}", retries=retries, pure=False)
+                    for r in todo]
             done = 0
             for fut in as_completed(futs):
                 done += 1
                 try:
                     row = fut.result()
                     note = f"{row['status']} at t = {row['end_time_s']:g} s, {row['wall_time_s']:.0f} s wall"
+                except SetupError:
+                    for f in futs:
+                        f.cancel()
+                    raise
                 except Exception as exc:    # the task's worker died more than `retries` times
                     note = f"lost: {type(exc).__name__}: {exc}"
                 el = time.perf_counter() - t0
@@ -277,9 +359,9 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
                 cluster.close()
     rows = []
     for r in realisations:
-        p = out / "runs" / r.tag / "summary.json"
-        if p.is_file():
-            rows.append(json.loads(p.read_text()))
+        row = _done(out, r)
+        if row is not None:
+            rows.append(row)
         else:
             rows.append({"tag": r.tag, "case": r.scenario.name, "tendon": r.scenario["tendon"]["model"],
                          **r.key, "status": "lost", "message": "no result (its worker died repeatedly)"})
@@ -288,7 +370,7 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     ens = ensemble_statistics([r for r in rows if r["status"] != "lost"], duration, mpm_durations)
     if ens:
         _write_csv(out / "ensemble_statistics.csv", ens)
-    info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo),
+    info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo), "retried": retried,
             "completed": sum(r["status"] == "completed" for r in rows),
             "failed": sum(r["status"] == "failed" for r in rows), "lost": sum(r["status"] == "lost" for r in rows),
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,

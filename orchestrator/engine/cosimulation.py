@@ -31,7 +31,7 @@ from orchestrator.engine.coupling import JACOBI, ExplicitJacobi, choose_scheme, 
 from orchestrator.engine.initialise import initialise_system, static_state
 from orchestrator.engine.observers import ProgressObserver, TendonShapeObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import Sample, columns
-from orchestrator.engine.run_loop import RunResult, run_loop
+from orchestrator.engine.run_loop import Interrupted, LoopEnd, RunResult, end_status, run_loop, stop_requests
 from orchestrator.engine.slave import FmuError, Slave
 from orchestrator.engine.system import InterfaceError, check_interfaces, connect, expand_connections
 
@@ -303,26 +303,31 @@ class CoSimulation:
         timing = {"waves": 0.0, "hull": 0.0, "tendon": 0.0, "coupling": 0.0, "master": 0.0}
         extra = {"solver": "cosimulation", "fmus": {k: str(v) for k, v in self.paths.items()}}
         cols = columns(self.sc["tendon"]["probe_height"])
-        try:
-            fmus = FmuSystem(self.sc, self.paths)
-        except FmuError as exc:
-            return RunResult("failed", self.out_dir, 0.0, time.perf_counter() - t_wall0,
-                             f"run stopped at t = 0 s: {exc}", {}, {}, cols, extra)
-        system, end, diag = None, None, {}
-        try:
-            system = (JacobiSystem if fmus.scheme == JACOBI else CoupledSystem)(fmus, timing)
-            diag = system.diag
-            t0 = time.perf_counter()
-            end = run_loop(system, n_steps, H, self._observers(system, H), stop_on=(FmuError, CouplingError))
-            # what the loop spent outside the FMUs' own calls is the master's
-            timing["master"] = (time.perf_counter() - t0) - sum(v for k, v in timing.items() if k != "master")
-        finally:
-            if system is not None:
-                system.finish()
-            timing.update(fmus.physics_times())
-            fmus.close()
-        status, message = "completed", ""
-        if end.error is not None:
-            status, message = "failed", f"run stopped at t = {end.time:g} s: {end.error}"
+        with stop_requests() as stop:
+            try:
+                fmus = FmuSystem(self.sc, self.paths)
+            except FmuError as exc:
+                if stop.signum is not None:  # a Ctrl-C inside an FMU's initialisation fails that call
+                    exc = Interrupted(stop.signum)
+                status, message = end_status(LoopEnd(0.0, exc))
+                # the FMUs would not load or initialise: no step was taken, nothing to keep
+                return RunResult(status, self.out_dir, 0.0, time.perf_counter() - t_wall0, message, {}, {}, cols,
+                                 {**extra, "setup_failed": True})
+            system, end, diag = None, LoopEnd(0.0, None), {}
+            try:
+                system = (JacobiSystem if fmus.scheme == JACOBI else CoupledSystem)(fmus, timing)
+                diag = system.diag
+                t0 = time.perf_counter()
+                end = run_loop(system, n_steps, H, self._observers(system, H), stop_on=(FmuError, CouplingError))
+                if isinstance(end.error, FmuError) and stop.signum is not None:
+                    end = LoopEnd(end.time, Interrupted(stop.signum))
+                # what the loop spent outside the FMUs' own calls is the master's
+                timing["master"] = (time.perf_counter() - t0) - sum(v for k, v in timing.items() if k != "master")
+            finally:
+                if system is not None:
+                    system.finish()
+                timing.update(fmus.physics_times())
+                fmus.close()
+        status, message = end_status(end)
         return RunResult(status, self.out_dir, end.time, time.perf_counter() - t_wall0, message, diag, timing,
                          cols, extra)
