@@ -9,10 +9,26 @@ that knows FMI. It adds what pythonfmu 0.7 lacks and the project needs:
   physics sees arrays while FMI sees scalars;
 - outputs declared ``initial=exact`` (``fmpy validate`` needs it);
 - model errors turned into an FMI log message carrying the physics' own
-  text before the status goes to the importer.
+  text before the status goes to the importer;
+- the FMI 2.0 state machine: calls in the wrong state, a step that is not
+  finite and positive, non-finite inputs and fixed parameters set after
+  initialisation are refused with a log message (:class:`FmiCallRefused`);
+- FMU states serialised without pickle (``fmus/common/state_codec.py``).
+
+What pythonfmu 0.7 can and cannot return: ``do_step`` returning False is
+fmi2Discard; any Python exception is fmi2Fatal (there is no path to
+fmi2Error). Refused steps are therefore fmi2Discard, every other refusal
+fmi2Fatal. pythonfmu also releases its references to the instance, its
+class and its log queue when it turns an exception into fmi2Fatal, and
+again in ``fmi2FreeInstance``: one release too many, which freed the log
+queue under the living instance and aborted the importer later ("corrupted
+double-linked list"). :func:`_survive_fatal` adds the reference it takes.
 """
 from __future__ import annotations
 
+import ctypes
+import functools
+import math
 import traceback
 
 import numpy as np
@@ -20,10 +36,117 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 from xml.etree.ElementTree import Element, SubElement
 
+from fmus.common import state_codec
 from fmus.common.checks import ModelAssumptionError, ParameterError
+from fmus.common.hinge import StepCompliance
 from fmus.common.units import BASE_UNITS
 
-__all__ = ["TlpSlave"]
+__all__ = ["TlpSlave", "FmiCallRefused"]
+
+state_codec.register(StepCompliance)
+
+# the FMI 2.0 co-simulation states an instance passes through
+INSTANTIATED, INITIALISING, STEPPING, TERMINATED, FAILED = (
+    "instantiated", "initialisation mode", "step mode", "terminated", "failed initialisation")
+# the package this adapter is part of (tlp_fmus_<hash> inside an FMU): a serialised state of
+# other code is refused
+CODE_VERSION = __name__.split(".")[0]
+
+
+class FmiCallRefused(RuntimeError):
+    """An FMI call the standard does not allow here; logged, then fmi2Fatal (pythonfmu 0.7)."""
+
+
+class _RefusedState:
+    """What a refused ``fmi2DeSerializeFMUstate`` gives (pythonfmu calls the decoder on the class, so
+    it cannot fail the call without an instance to keep alive): restoring it is refused, with why."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+
+
+class _Deserialized(dict):
+    """A state read by ``fmi2DeSerializeFMUstate``: checked against this instance before it is set."""
+
+
+def _survive_fatal(slave) -> None:
+    """Take the references pythonfmu 0.7 releases when it turns an exception into fmi2Fatal
+    (``PySlaveInstance::handle_py_exception`` -> ``cleanPyObject``), which it releases again in
+    ``fmi2FreeInstance``: the instance, its class and its log queue stay alive until the importer
+    frees the instance, and are freed once then."""
+    for obj in (slave, type(slave), slave.log_queue):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))
+
+
+# the calls pythonfmu makes on an instance, with the states each is allowed in (None: any)
+_ALLOWED = {
+    "setup_experiment": (INSTANTIATED,),
+    "enter_initialization_mode": (INSTANTIATED,),
+    "exit_initialization_mode": (INITIALISING,),
+    "terminate": (STEPPING, FAILED),
+    "do_step": (STEPPING,),
+    "_get_fmu_state": (INITIALISING, STEPPING, TERMINATED),
+    "_set_fmu_state": (INITIALISING, STEPPING, TERMINATED),
+    "set_real": (INSTANTIATED, INITIALISING, STEPPING),
+    "set_integer": (INSTANTIATED, INITIALISING, STEPPING),
+    "set_boolean": (INSTANTIATED, INITIALISING, STEPPING),
+    "set_string": (INSTANTIATED, INITIALISING, STEPPING),
+    "get_real": None, "get_integer": None, "get_boolean": None, "get_string": None,
+}
+_NEXT = {"enter_initialization_mode": INITIALISING, "exit_initialization_mode": STEPPING, "terminate": TERMINATED}
+
+
+def _guard(name: str, fn):
+    """``fn`` as an FMI call: checked against the state machine, its state transition made, and an
+    exception that reaches pythonfmu logged first and survivable."""
+    allowed = _ALLOWED[name]
+
+    @functools.wraps(fn)
+    def call(self, *args):
+        if self._fmi_depth:            # a call from inside another (super()): already guarded
+            return fn(self, *args)
+        self._fmi_depth += 1
+        try:
+            if allowed is not None and self._fmi_state not in allowed:
+                if name == "do_step":
+                    return self._refuse_step(f"doStep in {self._fmi_state}")
+                raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
+            if name == "do_step":
+                why = self._step_refusal(*args)
+                if why:
+                    return self._refuse_step(why)
+            elif name.startswith("set_"):
+                self._check_set(name, *args)
+            elif name == "_set_fmu_state" and isinstance(args[0], (_RefusedState, _Deserialized)):
+                self._check_restorable(args[0])
+            try:
+                out = fn(self, *args)
+            except BaseException:
+                if name == "exit_initialization_mode":
+                    self._fmi_state = FAILED
+                raise
+            if name in _NEXT:
+                self._fmi_state = _NEXT[name]
+            return out
+        except BaseException as exc:
+            if not getattr(exc, "_tlp_logged", False):
+                self.log(f"{self.instance_name}: {name}: {exc}" if isinstance(exc, (FmiCallRefused, ParameterError))
+                         else f"{self.instance_name}: {name}: internal error {exc!r} {_where(exc)}",
+                         Fmi2Status.error)
+            _survive_fatal(self)
+            raise
+        finally:
+            self._fmi_depth -= 1
+
+    call._tlp_guarded = True
+    return call
+
+
+def _guard_class(cls) -> None:
+    for name in _ALLOWED:
+        fn = cls.__dict__.get(name)
+        if fn is not None and not getattr(fn, "_tlp_guarded", False):
+            setattr(cls, name, _guard(name, fn))
 
 _MAX_LOG = 800
 
@@ -42,7 +165,14 @@ class TlpSlave(Fmi2Slave):
 
     log_categories = dict(Fmi2Slave.log_categories)
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        _guard_class(cls)
+
     def __init__(self, **kwargs):
+        self._fmi_state, self._fmi_depth = INSTANTIATED, 0
+        self._nonfinite: dict[int, float] = {}     # inputs set to NaN or inf, refused at the next step
+        self._fixed_vrs: frozenset | None = None
         super().__init__(**kwargs)
         self._units: dict[str, str] = {}
         # value reference -> (attribute, index or None for a scalar attribute)
@@ -185,15 +315,106 @@ class TlpSlave(Fmi2Slave):
         return out.tolist()
 
     def set_real(self, vrs, values):
+        vals = np.asarray(values, dtype=float)
+        if self._nonfinite or not np.isfinite(vals).all():
+            for vr, v in zip(vrs, vals.tolist()):
+                if math.isfinite(v):
+                    self._nonfinite.pop(vr, None)
+                else:
+                    self._nonfinite[vr] = v
         plan = self._plan(vrs, setting=True)
         if not plan:
             return super().set_real(vrs, values)
-        vals = np.asarray(values, dtype=float)
         for attr, pos, ix in plan:
             if ix is None:
                 setattr(self, attr, float(vals[pos[-1]]))
             else:
                 getattr(self, attr)[ix] = vals[pos]
+
+    def set_integer(self, vrs, values):
+        return super().set_integer(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        return super().set_boolean(vrs, values)
+
+    def set_string(self, vrs, values):
+        return super().set_string(vrs, values)
+
+    def get_integer(self, vrs):
+        return super().get_integer(vrs)
+
+    def get_boolean(self, vrs):
+        return super().get_boolean(vrs)
+
+    def get_string(self, vrs):
+        return super().get_string(vrs)
+
+    # ------------------------------------------------------------- FMI state machine
+    def terminate(self):
+        pass
+
+    def _check_set(self, name: str, vrs, values) -> None:
+        """After initialisation the fixed parameters are fixed: setting one is refused (the physics
+        was built from the old value; taking the new one silently would show a value not simulated)."""
+        if self._fmi_state == INSTANTIATED:
+            return
+        if self._fixed_vrs is None:
+            self._fixed_vrs = frozenset(vr for vr, v in self.vars.items()
+                                        if v.causality == Fmi2Causality.parameter
+                                        and v.variability == Fmi2Variability.fixed)
+        if self._fmi_state == STEPPING:
+            for vr in vrs:
+                if vr in self._fixed_vrs:
+                    raise FmiCallRefused(f"{self.vars[vr].name} is a fixed parameter: it cannot be set after "
+                                         "initialisation (set it before fmi2EnterInitializationMode)")
+        for vr in vrs:
+            if vr not in self.vars:
+                raise FmiCallRefused(f"no variable with value reference {vr}")
+
+    def _step_refusal(self, current_time, step_size) -> str:
+        """Why a step cannot be taken, or '' (FMI 2.0: the step size is positive)."""
+        if not (math.isfinite(current_time) and math.isfinite(step_size)):
+            return f"doStep({current_time!r}, {step_size!r}): the time and the step must be finite"
+        if step_size <= 0.0:
+            return f"doStep at t = {current_time:g} s with a step of {step_size!r} s: the step must be > 0"
+        if self._nonfinite:
+            vr, v = next(iter(self._nonfinite.items()))
+            return (f"input {self.vars[vr].name} = {v!r} is not finite"
+                    + (f" (and {len(self._nonfinite) - 1} more)" if len(self._nonfinite) > 1 else ""))
+        return ""
+
+    def _refuse_step(self, why: str) -> bool:
+        self.log(f"{self.instance_name}: step refused: {why}", Fmi2Status.error)
+        return False
+
+    # ------------------------------------------------------------- FMU state
+    def _get_fmu_state(self):
+        return super()._get_fmu_state()
+
+    def _set_fmu_state(self, state):
+        return super()._set_fmu_state(state)
+
+    # ------------------------------------------------------------- FMU state bytes
+    @classmethod
+    def _fmu_state_to_bytes(cls, state) -> bytes:
+        return state_codec.encode(state, cls.__name__, CODE_VERSION)
+
+    @classmethod
+    def _fmu_state_from_bytes(cls, data: bytes):
+        try:
+            state = state_codec.decode(data, cls.__name__, CODE_VERSION)
+        except state_codec.StateError as exc:
+            return _RefusedState(str(exc))
+        return _Deserialized(state) if isinstance(state, dict) else _RefusedState("not a state of this FMU")
+
+    def _check_restorable(self, state) -> None:
+        """Refuse a state that deserialisation refused, or one of another size than this instance's."""
+        if isinstance(state, _RefusedState):
+            raise FmiCallRefused(f"setFMUstate: refused a serialised state: {state.reason}")
+        if getattr(self, "model", None) is not None or not hasattr(self, "model"):
+            why = state_codec.incompatibility(dict(state), self._get_fmu_state())
+            if why:
+                raise FmiCallRefused(f"setFMUstate: a state of another size or layout: {why}")
 
     # ------------------------------------------------------------- timing
     def declare_timing(self):
@@ -277,6 +498,7 @@ class TlpSlave(Fmi2Slave):
         else:
             msg = f"{self.instance_name}: {where}: internal error {exc!r} {_where(exc)}"
         self.log(msg, Fmi2Status.error)
+        exc._tlp_logged = True
         raise exc
 
     # ------------------------------------------------------------- XML
@@ -297,3 +519,6 @@ class TlpSlave(Fmi2Slave):
         cosim = list(root).index(root.find("CoSimulation"))
         root.insert(cosim + 1, defs)
         return root
+
+
+_guard_class(TlpSlave)

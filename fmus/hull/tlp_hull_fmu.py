@@ -8,8 +8,6 @@ centre of mass, buoyancy, fluid loads, the tension demand, and the strip
 positions (to feed the wave field's stations).
 """
 # No "from __future__" here: pythonfmu prepends an import when it rewrites __init__ defaults.
-import pickle
-
 from time import perf_counter
 
 import numpy as np
@@ -256,11 +254,3 @@ class TlpHull(TlpSlave):
             self.model.restore(state["model"])
         self.outputs_changed()
         self._history.set_state(state["history"])
-
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return pickle.dumps(state, protocol=4)
-
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)

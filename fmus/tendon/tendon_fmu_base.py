@@ -12,8 +12,6 @@ A broken model assumption (slack tendon, non-finite state) makes ``doStep``
 return fmi2Discard with a log message giving the time, the place and the
 value; the state stays that of the step's start.
 """
-import pickle
-
 from time import perf_counter
 
 import numpy as np
@@ -201,11 +199,3 @@ class TendonFmuBase(TlpSlave):
         self._compliance = state["compliance"]
         self.outputs_changed()
         self._history.set_state(state["history"])
-
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return pickle.dumps(state, protocol=4)
-
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)
