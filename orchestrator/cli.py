@@ -40,7 +40,7 @@ def _cmd_run(args) -> int:
     if res.status != "completed":
         kept = f"results up to t = {res.end_time:g} s kept in {out}" if res.end_time > 0 else \
             f"no step completed; run.json in {out}"
-        print(f"tlp-cosim run: {res.message}; {kept}", file=sys.stderr)
+        print(f"tlp-cosim run: {' '.join(res.message.split())}; {kept}", file=sys.stderr)
         return EXIT_INTERRUPTED if res.status == "interrupted" else EXIT_FAILED_RUN
     print(f"{sc.name}: {res.end_time:g} s simulated in {res.wall_time:.1f} s wall "
           f"({res.end_time / max(res.wall_time, 1e-9):.1f} sim-s/s); results in {out}")

@@ -96,48 +96,82 @@ _ALLOWED = {
 _NEXT = {"enter_initialization_mode": INITIALISING, "exit_initialization_mode": STEPPING, "terminate": TERMINATED}
 
 
+def _on_fatal(self, name: str, exc: BaseException) -> None:
+    """An exception is about to reach pythonfmu (fmi2Fatal): say what it is, then survive it."""
+    if not getattr(exc, "_tlp_logged", False):
+        self.log(f"{self.instance_name}: {name}: {exc}" if isinstance(exc, (FmiCallRefused, ParameterError))
+                 else f"{self.instance_name}: {name}: internal error {exc!r} {_where(exc)}", Fmi2Status.error)
+    _survive_fatal(self)
+
+
 def _guard(name: str, fn):
     """``fn`` as an FMI call: checked against the state machine, its state transition made, and an
-    exception that reaches pythonfmu logged first and survivable."""
+    exception that reaches pythonfmu logged first and survivable. The calls of every coupling
+    iteration (step, set, get, state) have wrappers of their own, kept lean (benchmarks/bench_fmi_guard.py)."""
     allowed = _ALLOWED[name]
 
-    @functools.wraps(fn)
-    def call(self, *args):
-        if self._fmi_depth:            # a call from inside another (super()): already guarded
-            return fn(self, *args)
-        self._fmi_depth += 1
-        try:
-            if allowed is not None and self._fmi_state not in allowed:
-                if name == "do_step":
-                    return self._refuse_step(f"doStep in {self._fmi_state}")
-                raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
-            if name == "do_step":
-                why = self._step_refusal(*args)
-                if why:
-                    return self._refuse_step(why)
-            elif name.startswith("set_"):
-                self._check_set(name, *args)
-            elif name == "_set_fmu_state" and isinstance(args[0], (_RefusedState, _Deserialized)):
-                self._check_restorable(args[0])
+    if name == "do_step":
+        def call(self, current_time, step_size):
+            if self._fmi_state is not STEPPING:
+                return self._refuse_step(f"doStep in {self._fmi_state}")
+            if self._nonfinite or not (step_size > 0.0 and math.isfinite(step_size) and math.isfinite(current_time)):
+                return self._refuse_step(self._step_refusal(current_time, step_size))
             try:
-                out = fn(self, *args)
-            except BaseException:
-                if name == "exit_initialization_mode":
-                    self._fmi_state = FAILED
+                return fn(self, current_time, step_size)
+            except BaseException as exc:
+                _on_fatal(self, name, exc)
                 raise
-            if name in _NEXT:
-                self._fmi_state = _NEXT[name]
-            return out
-        except BaseException as exc:
-            if not getattr(exc, "_tlp_logged", False):
-                self.log(f"{self.instance_name}: {name}: {exc}" if isinstance(exc, (FmiCallRefused, ParameterError))
-                         else f"{self.instance_name}: {name}: internal error {exc!r} {_where(exc)}",
-                         Fmi2Status.error)
-            _survive_fatal(self)
-            raise
-        finally:
-            self._fmi_depth -= 1
+    elif name.startswith("set_") and name != "setup_experiment":
+        def call(self, vrs, values):
+            try:
+                if self._fmi_state is not INSTANTIATED:
+                    self._check_set(vrs)
+                return fn(self, vrs, values)
+            except BaseException as exc:
+                _on_fatal(self, name, exc)
+                raise
+    elif name in ("_set_fmu_state", "_get_fmu_state"):
+        restoring = name == "_set_fmu_state"
 
+        def call(self, *args):
+            try:
+                if self._fmi_state is INSTANTIATED or self._fmi_state is FAILED:
+                    raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
+                if restoring and type(args[0]) is not dict and isinstance(args[0], (_RefusedState, _Deserialized)):
+                    self._check_restorable(args[0])
+                return fn(self, *args)
+            except BaseException as exc:
+                _on_fatal(self, name, exc)
+                raise
+    elif allowed is None:
+        def call(self, vrs):
+            try:
+                return fn(self, vrs)
+            except BaseException as exc:
+                _on_fatal(self, name, exc)
+                raise
+    else:
+        after = _NEXT.get(name)
+
+        def call(self, *args):
+            try:
+                if self._fmi_state not in allowed:
+                    raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
+                if after is None:
+                    return fn(self, *args)
+                try:
+                    out = fn(self, *args)
+                except BaseException:
+                    if after is STEPPING:
+                        self._fmi_state = FAILED
+                    raise
+                self._fmi_state = after
+                return out
+            except BaseException as exc:
+                _on_fatal(self, name, exc)
+                raise
+
+    functools.update_wrapper(call, fn)
     call._tlp_guarded = True
     return call
 
@@ -170,7 +204,7 @@ class TlpSlave(Fmi2Slave):
         _guard_class(cls)
 
     def __init__(self, **kwargs):
-        self._fmi_state, self._fmi_depth = INSTANTIATED, 0
+        self._fmi_state = INSTANTIATED
         self._nonfinite: dict[int, float] = {}     # inputs set to NaN or inf, refused at the next step
         self._fixed_vrs: frozenset | None = None
         super().__init__(**kwargs)
@@ -316,7 +350,11 @@ class TlpSlave(Fmi2Slave):
 
     def set_real(self, vrs, values):
         vals = np.asarray(values, dtype=float)
-        if self._nonfinite or not np.isfinite(vals).all():
+        try:        # the sum of a few values is the quickest test that all are finite
+            bad = not math.isfinite(math.fsum(values) if len(values) < 16 else float(vals.sum()))
+        except OverflowError:
+            bad = True
+        if bad or self._nonfinite:
             for vr, v in zip(vrs, vals.tolist()):
                 if math.isfinite(v):
                     self._nonfinite.pop(vr, None)
@@ -353,26 +391,23 @@ class TlpSlave(Fmi2Slave):
     def terminate(self):
         pass
 
-    def _check_set(self, name: str, vrs, values) -> None:
+    def _check_set(self, vrs) -> None:
         """After initialisation the fixed parameters are fixed: setting one is refused (the physics
-        was built from the old value; taking the new one silently would show a value not simulated)."""
-        if self._fmi_state == INSTANTIATED:
-            return
+        was built from the old value; taking the new one silently would show a value not simulated).
+        After termination nothing is set."""
+        if self._fmi_state is TERMINATED or self._fmi_state is FAILED:
+            raise FmiCallRefused(f"setting variables is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
         if self._fixed_vrs is None:
             self._fixed_vrs = frozenset(vr for vr, v in self.vars.items()
                                         if v.causality == Fmi2Causality.parameter
                                         and v.variability == Fmi2Variability.fixed)
-        if self._fmi_state == STEPPING:
-            for vr in vrs:
-                if vr in self._fixed_vrs:
-                    raise FmiCallRefused(f"{self.vars[vr].name} is a fixed parameter: it cannot be set after "
-                                         "initialisation (set it before fmi2EnterInitializationMode)")
-        for vr in vrs:
-            if vr not in self.vars:
-                raise FmiCallRefused(f"no variable with value reference {vr}")
+        if self._fmi_state is STEPPING and not self._fixed_vrs.isdisjoint(vrs):
+            vr = next(v for v in vrs if v in self._fixed_vrs)
+            raise FmiCallRefused(f"{self.vars[vr].name} is a fixed parameter: it cannot be set after "
+                                 "initialisation (set it before fmi2EnterInitializationMode)")
 
     def _step_refusal(self, current_time, step_size) -> str:
-        """Why a step cannot be taken, or '' (FMI 2.0: the step size is positive)."""
+        """Why a step cannot be taken (FMI 2.0: the step size is positive; the inputs are numbers)."""
         if not (math.isfinite(current_time) and math.isfinite(step_size)):
             return f"doStep({current_time!r}, {step_size!r}): the time and the step must be finite"
         if step_size <= 0.0:
@@ -412,7 +447,7 @@ class TlpSlave(Fmi2Slave):
         if isinstance(state, _RefusedState):
             raise FmiCallRefused(f"setFMUstate: refused a serialised state: {state.reason}")
         if getattr(self, "model", None) is not None or not hasattr(self, "model"):
-            why = state_codec.incompatibility(dict(state), self._get_fmu_state())
+            why = state_codec.incompatibility(dict(state), type(self)._get_fmu_state.__wrapped__(self))
             if why:
                 raise FmiCallRefused(f"setFMUstate: a state of another size or layout: {why}")
 

@@ -29,8 +29,8 @@ from fmus.waves.sea_parameters import make_wave_field
 from orchestrator.app import schema
 from orchestrator.app.schema import FORCING, TENDON_MODELS, WAVE_EVALUATION  # noqa: F401 - re-exported
 
-__all__ = ["Scenario", "load_scenario", "preset_names", "ScenarioError", "DEFAULTS", "FORCING",
-           "TENDON_MODELS", "WAVE_EVALUATION"]
+__all__ = ["Scenario", "load_scenario", "scenario_from_data", "preset_names", "step_warnings", "ScenarioError",
+           "DEFAULTS", "FORCING", "TENDON_MODELS", "WAVE_EVALUATION"]
 
 
 class ScenarioError(ValueError):
@@ -67,9 +67,9 @@ def _read(source: str) -> tuple[dict, str]:
     if source in preset_names():
         text = resources.files("orchestrator.app.presets").joinpath(f"{source}.toml").read_text()
         origin = f"preset {source}"
-    elif path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise ScenarioError(f"scenario file not found: {source}")
+    elif path.suffix == ".toml" or _exists(path):
+        if not _exists(path) or not path.is_file():
+            raise ScenarioError(f"scenario file not found: {_short(source)}")
         origin = str(path)
         try:
             text = path.read_bytes().decode("utf-8")
@@ -84,6 +84,13 @@ def _read(source: str) -> tuple[dict, str]:
         return tomllib.loads(text), origin
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: malformed TOML: {exc}") from None
+
+
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except OSError:         # a name too long for the file system, a folder we may not enter
+        return False
 
 
 def _short(text: str) -> str:
@@ -245,14 +252,21 @@ def step_warnings(sc: Scenario) -> list[str]:
 def load_scenario(source: str) -> Scenario:
     """Read a preset by name or a TOML file, fill in the defaults, check every value."""
     raw, origin = _read(source)
+    return scenario_from_data(raw, origin)
+
+
+def scenario_from_data(raw: dict, origin: str = "scenario") -> Scenario:
+    """A scenario from ``raw`` ({section: {key: value}}, as read from TOML), the defaults filled in and
+    every value checked; ``origin`` names it in errors."""
     d = copy.deepcopy(DEFAULTS)
     for section, values in raw.items():
         if section not in d:
-            raise ScenarioError(f"{origin}: unknown section [{section}]: allowed {', '.join(d)}")
+            raise ScenarioError(f"{origin}: unknown section [{schema.key_text(section)}]: allowed {', '.join(d)}")
         if not isinstance(values, dict):
             raise ScenarioError(f"{origin}: [{section}] must be a table")
         for k, v in values.items():
             if k not in d[section]:
-                raise ScenarioError(f"{origin}: unknown key {section}.{k}: allowed {', '.join(d[section])}")
+                raise ScenarioError(f"{origin}: unknown key {section}.{schema.key_text(k)}: allowed "
+                                    f"{', '.join(d[section])}")
             d[section][k] = v
     return _validate(d, origin)

@@ -173,6 +173,15 @@ def _allowed(section: str, p: Parameter) -> str:
     return rng or what
 
 
+def key_text(key) -> str:
+    """A key as written in a message: as it is if it is a plain name, else quoted (a newline, spaces,
+    a very long key must not break the one line)."""
+    k = str(key)
+    if k.replace("_", "a").replace("-", "a").isalnum() and len(k) <= 64:
+        return k
+    return _short(k)
+
+
 def _short(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:60] + "...' (" + str(len(str(value))) + " characters)"
@@ -182,14 +191,14 @@ def check_types(section: str, values: dict) -> dict:
     """``values`` of ``section`` typed and within their declared bounds (bounds that name another key,
     and relations between keys, are checked by the caller); else :class:`SchemaError`."""
     if section not in _MODELS:
-        raise SchemaError(f"unknown section [{section}]: allowed {', '.join(_MODELS)}")
+        raise SchemaError(f"unknown section [{key_text(section)}]: allowed {', '.join(_MODELS)}")
     try:
         _MODELS[section].model_validate(values)
     except ValidationError as exc:
         err = exc.errors()[0]
         key = str(err["loc"][0]) if err["loc"] else "?"
         if err["type"] == "extra_forbidden":
-            raise SchemaError(f"unknown key {section}.{key}: allowed "
+            raise SchemaError(f"unknown key {section}.{key_text(key)}: allowed "
                               f"{', '.join(p.name for p in SECTIONS[section])}") from None
         p = next(q for q in SECTIONS[section] if q.name == key)
         value = values.get(key)

@@ -1,0 +1,217 @@
+"""The scenario schema: every key typed and bounded before anything is loaded (orchestrator/app/schema.py).
+
+A property-based test (hypothesis) throws scenarios of random keys, types and values at the loader:
+NaN, infinities, huge numbers, wrong types, unicode. Each must end one of two ways: a one-line error
+that names a key (or the file), or a scenario whose every value is of its declared type and inside
+its declared range. A second property runs a few generated scenarios through the command line: each
+completes or stops inside the model's range with its own rows (exit 0 or 1), else is refused in one
+line (exit 2).
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from orchestrator.app import schema
+from orchestrator.app.scenario import DEFAULTS, ScenarioError, load_scenario, scenario_from_data, step_warnings
+from orchestrator.cli import main
+
+SECTIONS = list(schema.SECTIONS)
+KEYS = [(s, p.name) for s, ps in schema.SECTIONS.items() for p in ps]
+
+values = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True), st.floats(min_value=-1e3, max_value=1e3),
+    st.integers(min_value=-2**70, max_value=2**70), st.integers(min_value=-5, max_value=100),
+    st.booleans(), st.text(max_size=40), st.sampled_from(["false", "no", "true", "1", "beam", "jonswap", "uniform"]),
+    st.lists(st.integers(), max_size=3), st.none(),
+)
+
+
+@st.composite
+def raw_scenarios(draw):
+    raw = {}
+    for _ in range(draw(st.integers(1, 4))):
+        if draw(st.integers(0, 9)) == 0:    # now and then a key that does not exist
+            section, key = draw(st.sampled_from(SECTIONS + ["hulll"])), draw(st.text(min_size=1, max_size=12))
+        else:
+            section, key = draw(st.sampled_from(KEYS))
+        raw.setdefault(section, {})[key] = draw(values)
+    return raw
+
+
+def _is_valid(p, v) -> bool:
+    if p.kind is bool:
+        return type(v) is bool
+    if p.kind is str:
+        return isinstance(v, str)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return False
+    if p.kind is int and not isinstance(v, int):
+        return False
+    lo = p.lo if isinstance(p.lo, (int, float)) else -math.inf
+    hi = p.hi if isinstance(p.hi, (int, float)) else math.inf
+    return (v > lo if p.lo_open else v >= lo) and (v < hi if p.hi_open else v <= hi)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(raw_scenarios())
+def test_any_scenario_is_refused_in_one_line_naming_the_key_or_fully_valid(raw):
+    try:
+        sc = scenario_from_data({s: {k: v for k, v in d.items() if v is not None} for s, d in raw.items()}, "t.toml")
+    except ScenarioError as exc:
+        msg = str(exc)
+        assert "\n" not in msg and msg.startswith("t.toml: ")
+        named = [f"{s}.{schema.key_text(k)}" for s, d in raw.items() for k in d] + \
+            [f"[{schema.key_text(s)}]" for s in raw]
+        # the message names a key that was given, or one that a given key disagrees with
+        assert any(n in msg for n in named) or any(f"{s}." in msg for s in SECTIONS), msg
+        assert len(msg) < 400
+        return
+    for section, params in schema.SECTIONS.items():
+        for p in params:
+            v = sc[section][p.name]
+            if (section, p.name) == ("waves", "current_profile"):
+                assert v in range(5)
+                continue
+            assert _is_valid(p, v), (section, p.name, v)
+
+
+def test_wrong_types_are_refused_not_converted():
+    for raw, key in [({"hull": {"mass": True}}, "hull.mass"), ({"run": {"displaced_kinematics": "false"}},
+                                                                "run.displaced_kinematics"),
+                     ({"run": {"displaced_kinematics": "no"}}, "run.displaced_kinematics"),
+                     ({"waves": {"seed": "abc"}}, "waves.seed"), ({"waves": {"n_components": 200.5}},
+                                                                 "waves.n_components"),
+                     ({"tendon": {"length": [470]}}, "tendon.length")]:
+        with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+            scenario_from_data(raw)
+
+
+def test_the_same_key_in_two_sections_is_told_apart():
+    with pytest.raises(ScenarioError, match=r"hull\.length = 2000\.0 m is out of range"):
+        scenario_from_data({"hull": {"length": 2000.0}})
+    with pytest.raises(ScenarioError, match=r"tendon\.length = -1\.0 m is out of range"):
+        scenario_from_data({"tendon": {"length": -1.0}})
+    with pytest.raises(ScenarioError, match=r"tendon\.inner_diameter = 0\.7 m"):
+        scenario_from_data({"tendon": {"inner_diameter": 0.7}})
+
+
+def test_seeds_fit_the_32_bit_fmi_integer_or_are_refused():
+    assert scenario_from_data({"waves": {"seed": 2**31 - 1}})["waves"]["seed"] == 2**31 - 1
+    for seed in (2**31, 2**32 + 1, -1):
+        with pytest.raises(ScenarioError, match=r"waves\.seed .* allowed an integer in \[0, 2147483647\]"):
+            scenario_from_data({"waves": {"seed": seed}})
+
+
+def test_step_settings_that_cannot_be_honoured_are_refused():
+    cases = [({"run": {"macro_step": 0.5, "duration": 0.2}}, "run.macro_step = 0.5 s is longer than the run"),
+             ({"run": {"macro_step": 0.03}}, "run.output_interval = 0.1 s cannot be honoured"),
+             ({"run": {"duration": 10.01}}, "run.duration = 10.01 s cannot be honoured"),
+             ({"run": {"shape_interval": 0.125}}, "run.shape_interval = 0.125 s cannot be honoured"),
+             ({"run": {"macro_step": 5.0}}, "run.macro_step = 5.0 s is out of range"),
+             ({"tendon": {"max_substep": 1e-300}}, "tendon.max_substep = 1e-300 s is out of range"),
+             ({"tendon": {"max_substep": 1e-6}, "run": {"duration": 1e6}}, "tendon.max_substep = 1e-06 s costs too much"),
+             ({"waves": {"n_components": 10**9}}, "waves.n_components = 1000000000 is out of range"),
+             ({"run": {"duration": math.inf}}, "run.duration = inf s is not finite"),
+             ({"run": {"initial_offset": math.nan}}, "run.initial_offset = nan m is not finite")]
+    for raw, msg in cases:
+        with pytest.raises(ScenarioError) as exc:
+            scenario_from_data(raw)
+        assert msg in str(exc.value), str(exc.value)
+
+
+def test_a_coarse_step_runs_with_a_warning_that_gives_the_number():
+    sc = scenario_from_data({"run": {"macro_step": 0.2, "output_interval": 0.2}})
+    (w,) = step_warnings(sc)
+    assert "5 steps per period of the shortest wave (1 s" in w
+    assert not step_warnings(load_scenario("case1"))
+    assert not step_warnings(scenario_from_data({"run": {"macro_step": 0.2, "output_interval": 0.2,
+                                                         "forcing": "none"}}))
+
+
+def test_the_sea_and_the_static_equilibrium_are_checked_before_any_fmu(tmp_path, capsys):
+    empty = tmp_path / "no-fmus"
+    empty.mkdir()
+    cases = [
+        ("[waves]\nspectrum = 'bretschneider'\n", "waves.spectrum = 'bretschneider' is not a known choice"),
+        ("[waves]\nspectrum = 'jonswap'\nTp = 0.5\n", "waves.omega_max"),
+        ("[waves]\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
+        ("[hull]\nmass = 1e9\n", "no stable pitch equilibrium"),
+        ("[hull]\nmass = 5.5e6\ninertia_cm = 1e9\ncm_height = 1.0\n", "hull.mass = 5500000.0 kg sinks the hull"),
+    ]
+    for text, msg in cases:
+        f = tmp_path / "s.toml"
+        f.write_text(text)
+        # the FMU folder is empty: a scenario error first proves the FMUs were never looked for
+        assert main(["run", str(f), "--fmu-dir", str(empty), "--quiet", "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and msg in err[0], err
+
+
+def test_messages_name_the_file(tmp_path):
+    f = tmp_path / "latin1.toml"
+    f.write_bytes("[scenario]\ndescription = 'caf\xe9'\n".encode("latin-1"))
+    with pytest.raises(ScenarioError, match=r"latin1\.toml: not UTF-8 text"):
+        load_scenario(str(f))
+    with pytest.raises(ScenarioError, match=r"unknown scenario 'x{60}'\.\.\. \(300 characters\)"):
+        load_scenario("x" * 300)
+
+
+def test_json_schema_lists_every_key_with_its_bounds():
+    js = schema.json_schema()
+    props = {s: js["$defs"][f"{s}_section"]["properties"] for s in SECTIONS}
+    assert set(props["hull"]) == set(DEFAULTS["hull"]) and set(props["run"]) == set(DEFAULTS["run"])
+    seed = props["waves"]["seed"]
+    assert seed["maximum"] == 2**31 - 1 and seed["minimum"] == 0
+    assert props["hull"]["length"]["exclusiveMinimum"] == 0 and props["hull"]["length"]["maximum"] == 1000
+
+
+# ------------------------------------------------------------------ generated runs, end to end
+@st.composite
+def runnable(draw):
+    return {"waves": {"Hs": draw(st.floats(0.0, 12.0)), "seed": draw(st.integers(0, 2**31 - 1)),
+                      "spectrum": draw(st.sampled_from(["pierson-moskowitz", "jonswap"])),
+                      "n_components": draw(st.integers(1, 300))},
+            "hull": {"CD": draw(st.floats(0.0, 10.0)), "max_pitch": draw(st.floats(0.05, 1.5)),
+                     "CA_body": draw(st.floats(0.0, 10.0))},
+            "tendon": {"model": draw(st.sampled_from(["beam", "spring"]))},
+            "run": {"duration": 1.0, "macro_step": 0.05, "output_interval": 0.1,
+                    "forcing": draw(st.sampled_from(["none", "hull", "all"])),
+                    "initial_offset": draw(st.floats(-20.0, 20.0))}}
+
+
+def _toml(raw: dict) -> str:
+    out = []
+    for section, d in raw.items():
+        out.append(f"[{section}]")
+        out += [f"{k} = {json.dumps(v)}" for k, v in d.items() if v is not None]
+    return "\n".join(out) + "\n"
+
+
+@pytest.mark.slow
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(raw=runnable())
+def test_generated_runs_complete_or_stop_in_range_with_their_own_rows(raw, built_fmus, tmp_path, capsys):
+    f = tmp_path / "gen.toml"
+    f.write_text(_toml(raw))
+    out = tmp_path / "out"
+    (out / "timeseries.csv").parent.mkdir(exist_ok=True)
+    (out / "timeseries.csv").write_text("time_s\n99\n")      # an earlier run's rows: never reported as kept
+    code = main(["run", str(f), "--fmu-dir", str(built_fmus["waves"].parent), "--quiet", "--out", str(out)])
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip() and "warning" not in ln]
+    assert code in (0, 1, 2), err
+    event(f"exit {code}")
+    if code == 2:
+        assert len(err) == 1
+        return
+    doc = json.loads((out / "run.json").read_text())
+    d = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+    t = np.atleast_1d(d["time_s"])
+    assert t.max() <= doc["end_time_s"] + 1e-9 and 99.0 not in t
+    if code == 0:
+        assert doc["status"] == "completed" and t[-1] == pytest.approx(1.0)
+    else:
+        assert doc["status"] == "failed" and "t = " in doc["message"] and len(err) == 1
