@@ -185,10 +185,11 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
         res = run_scenario(sc, tmp, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
     except Exception as exc:       # noqa: BLE001 - the FMUs would not load, a folder cannot be written
         shutil.rmtree(tmp, ignore_errors=True)
-        raise SetupError(f"{tag}: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+        return {"setup_error": f"{tag}: {' '.join(str(exc).split()) or type(exc).__name__}"}
     if res.extra.get("setup_failed"):
+        # returned, not raised: Dask would retry the task and log each try
         shutil.rmtree(tmp, ignore_errors=True)
-        raise SetupError(f"{tag}: {' '.join(res.message.split())}")
+        return {"setup_error": f"{tag}: {' '.join(res.message.split())}"}
     row = _summarise(sc, tag, tmp, res, transient)
     row["scenario_sha256"] = sc.identity()
     (tmp / "summary.json").write_text(json.dumps(row, indent=1))
@@ -343,13 +344,14 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
                 done += 1
                 try:
                     row = fut.result()
-                    note = f"{row['status']} at t = {row['end_time_s']:g} s, {row['wall_time_s']:.0f} s wall"
-                except SetupError:
+                except Exception as exc:    # noqa: BLE001 - the task's worker died more than `retries` times
+                    row, note = None, f"lost: {type(exc).__name__}: {exc}"
+                if row is not None and "setup_error" in row:
                     for f in futs:
                         f.cancel()
-                    raise
-                except Exception as exc:    # the task's worker died more than `retries` times
-                    note = f"lost: {type(exc).__name__}: {exc}"
+                    raise SetupError(row["setup_error"])
+                if row is not None:
+                    note = f"{row['status']} at t = {row['end_time_s']:g} s, {row['wall_time_s']:.0f} s wall"
                 el = time.perf_counter() - t0
                 log(f"[{done}/{len(todo)}] {note}; {el:.0f} s elapsed, "
                     f"ETA {el / done * (len(todo) - done):.0f} s")
