@@ -139,6 +139,19 @@ def _cmd_export_ssp(args) -> int:
     return 0
 
 
+def _cmd_schema(args) -> int:
+    import json
+
+    from orchestrator.app.schema import json_schema
+    text = json.dumps(json_schema(), indent=1)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+        print(f"JSON Schema of a scenario file written to {args.out}")
+    else:
+        print(text)
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
     from orchestrator.engine.coupling import SCHEMES
     from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
@@ -244,6 +257,12 @@ def make_parser() -> argparse.ArgumentParser:
     x.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
     x.add_argument("--out", help="the .ssp file to write (default: <scenario>.ssp)")
     x.set_defaults(func=_cmd_export_ssp)
+
+    sc = sub.add_parser("schema", help="the JSON Schema of a scenario file, for editors that check TOML",
+                        description="Print (or write) the JSON Schema of a scenario file: every section and key "
+                                    "with its type, range and default (orchestrator/app/schema.py).")
+    sc.add_argument("--out", help="write it to this file instead of printing it")
+    sc.set_defaults(func=_cmd_schema)
     return p
 
 
