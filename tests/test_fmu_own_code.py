@@ -126,3 +126,17 @@ def test_builds_of_two_sizes_share_one_process(fmu_dir, tmp_path):
         shape = np.genfromtxt(tmp_path / f"r{n}" / "tendon_shape.csv", delimiter=",", names=True)
         assert int(shape["node"].max()) == n
         assert shape["height_m"][shape["node"] == n].min() > 469.0     # the top node is at the top
+
+
+def test_the_same_sources_build_again_after_their_fmus_ran_in_this_process(built_fmus, tmp_path):
+    """An FMU leaves its adapter module in ``sys.modules`` under the name the next build of the same
+    sources imports; pythonfmu then rewrote the wrong line of the script (a SyntaxError) until the
+    build dropped that module first."""
+    from orchestrator.app.runner import check_fmu_files
+    from orchestrator.engine.slave import Slave
+    s = Slave(built_fmus["waves"], "loaded_first")
+    s.initialize(0.0, {})
+    s.close()
+    again = _build.build_all(tmp_path / "again", log=lambda *_: None)
+    check_fmu_files(again)
+    assert _build.fmu_package(again["waves"]) == _build.fmu_package(built_fmus["waves"])

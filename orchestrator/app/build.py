@@ -280,6 +280,10 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
         # of its own
         script = pkg.parent / f"{_script_name(spec, pkg.name, config)}.py"
         shutil.copy(pkg / spec.script, script)
+        # pythonfmu imports the script by its name: an FMU of the same build loaded earlier in this
+        # process has a module of that name (its own copy, with pythonfmu's rewritten first line),
+        # which would be taken instead and shift the line pythonfmu rewrites
+        sys.modules.pop(script.stem, None)
         # built in a folder of this build's own, then moved in whole: another build into the same
         # folder at the same time (two runs starting together) never sees a half-written FMU
         final = out / f"{spec.model_identifier}.fmu"

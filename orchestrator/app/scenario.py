@@ -120,8 +120,8 @@ class Scenario:
         return _validate(d, self.origin)
 
     def identity(self) -> str:
-        """SHA-256 of every resolved setting that can change a result (all but the description): two
-        runs of one identity give the same rows."""
+        """SHA-256 of every resolved setting (all but the description; the name is kept, since it names
+        the result folders): two runs of one identity give the same rows."""
         d = copy.deepcopy(self.data)
         d["scenario"].pop("description", None)
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=float).encode()).hexdigest()
