@@ -132,11 +132,17 @@ def test_the_same_sources_build_again_after_their_fmus_ran_in_this_process(built
     """An FMU leaves its adapter module in ``sys.modules`` under the name the next build of the same
     sources imports; pythonfmu then rewrote the wrong line of the script (a SyntaxError) until the
     build dropped that module first."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
     from orchestrator.app.runner import check_fmu_files
-    from orchestrator.engine.slave import Slave
-    s = Slave(built_fmus["waves"], "loaded_first")
-    s.initialize(0.0, {})
-    s.close()
+    path = str(built_fmus["waves"])
+    md = read_model_description(path)
+    # plain fmpy, as another importer: its extraction folder (with the script) stays on sys.path
+    f = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="loaded_first")
+    f.instantiate()
+    f.fmi2FreeInstance(f.component)
     again = _build.build_all(tmp_path / "again", log=lambda *_: None)
     check_fmu_files(again)
     assert _build.fmu_package(again["waves"]) == _build.fmu_package(built_fmus["waves"])
