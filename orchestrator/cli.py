@@ -104,11 +104,17 @@ def _cmd_ensemble(args) -> int:
     tp = parse_list(args.tp, float, "--tp") if args.tp else None
     if not 1 <= args.workers <= 256:
         raise ValueError(f"--workers {args.workers}: allowed 1 to 256")
-    if not (0.0 <= args.transient < base["run"]["duration"]):
-        raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
+    transient = args.transient
+    if transient != "auto":
+        try:
+            transient = float(transient)
+        except ValueError:
+            raise ValueError(f"--transient {args.transient!r}: 'auto' or a number of seconds") from None
+        if not (0.0 <= transient < base["run"]["duration"]):
+            raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
     reals = expand(base, seeds, hs, tp)
     out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
-    info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=args.transient,
+    info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
                         fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
                         retry_failed=not args.keep_failed)
     print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
@@ -232,8 +238,9 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--duration", type=float, help="simulated time per realisation [s]")
     e.add_argument("--dt", type=float, help="macro step [s]")
     e.add_argument("--nodes", type=int, help="tendon nodes")
-    e.add_argument("--transient", type=float, default=60.0,
-                   help="seconds cut before statistics (default: %(default)s)")
+    e.add_argument("--transient", default="auto",
+                   help="seconds cut before statistics, or auto: the start-up's end found in the runs "
+                        "(MSER on surge, pitch and tension; docs/ensembles.md) (default: %(default)s)")
     e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
     e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")

@@ -138,7 +138,7 @@ def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():
                  "tension_N_max": stats.gumbel_r.rvs(6e7, 1e6, random_state=r)} for _ in range(n)]
     widths = []
     for n in (10, 40, 160):
-        g = ensemble_statistics(rows(n), 540.0, n_boot=50)[0]
+        g = ensemble_statistics(rows(n), 540.0)[0]
         widths.append(g["surge_m_std_ci_hi"] - g["surge_m_std_ci_lo"])
         # the MPM over 3 hours lies above the MPM over one run: loc + scale ln(10800 / 540)
         assert g["surge_maxabs_dev_mpm_10800s"] > g["surge_maxabs_dev_mpm_540s"]

@@ -150,6 +150,14 @@ def test_an_ensemble_rerun_with_other_settings_reuses_nothing_and_retries_failur
     rows = [json.loads(p.read_text()) for p in (out / "runs").glob("*/summary.json")]
     assert len(rows) == 4 and {r["scenario_sha256"] for r in rows} == \
         {r.scenario.identity() for r in reals + longer}
+    # another --transient: no new run, but no statistic labelled with a cut it was not computed with
+    info = run_ensemble(longer, out, workers=1, transient=3.0, fmu_dir=fmu_dir, log=quiet, retry_failed=False)
+    assert (info["ran"], info["resummarised"]) == (0, 2)
+    for r in longer:
+        row = json.loads((out / "runs" / r.folder / "summary.json").read_text())
+        assert row["transient_s"] == 3.0
+        if row["status"] == "completed":
+            assert row["window_s"] == pytest.approx(11.0 - 3.0, abs=0.2)
 
 
 @pytest.mark.slow

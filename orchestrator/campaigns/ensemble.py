@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
+from orchestrator.analysis.extremes import MIN_MAXIMA, gumbel_ml, mpm_interval
 from orchestrator.analysis.response_statistics import response_statistics
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
@@ -45,7 +46,7 @@ __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemb
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
              ("tendon_surge_282m_m", "tendon282_m")]
 SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
-                    "wall_time_s", "worker", "window_s"]
+                    "wall_time_s", "worker", "window_s", "transient_s"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
 
@@ -143,7 +144,8 @@ def _summarise(sc, tag: str, run_dir: Path, res, transient: float) -> dict:
     row = {"tag": tag, "case": sc.name, "tendon": sc["tendon"]["model"], "Hs_m": float(w["Hs"]),
            "Tp_s": float(w["Tp"]), "seed": int(w["seed"]), "status": res.status,
            "message": " ".join(res.message.split())[:500], "end_time_s": res.end_time,
-           "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0}
+           "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0,
+           "transient_s": float(transient)}
     for _, n in RESPONSES:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
             row[f"{n}_{s}"] = math.nan
@@ -202,12 +204,12 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
 
 
 def gumbel_fit(maxima) -> dict:
-    """Gumbel (type I) fit of per-realisation maxima by maximum likelihood: location, scale, and the
-    most probable maximum (the mode, = location) for the realisations' duration."""
+    """Gumbel (type I) fit of per-realisation maxima by maximum likelihood: location and scale (NaN
+    below ``MIN_MAXIMA`` maxima, orchestrator/analysis/extremes.py)."""
     x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
-    if x.size < 3 or np.ptp(x) == 0:
+    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
         return {"n": int(x.size), "loc": math.nan, "scale": math.nan}
-    loc, scale = sstats.gumbel_r.fit(x)
+    loc, scale = gumbel_ml(x)
     return {"n": int(x.size), "loc": float(loc), "scale": float(scale)}
 
 
@@ -222,14 +224,16 @@ def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
     return m, m - half, m + half
 
 
-def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.0,), level: float = 0.95,
-                        n_boot: int = 200, seed: int = 0) -> list[dict]:
+def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.0,), level: float = 0.95) -> list[dict]:
     """Across the completed realisations of each sea state (Hs, Tp): the mean of each response's
     standard deviation with its confidence interval (Student t, shrinking as 1/sqrt(n)); a Gumbel fit
-    of the per-run largest |surge - mean| and largest tension, the most probable maximum (MPM) over
+    of the per-run largest |surge - mean| and largest tension, and the most probable maximum (MPM) over
     the runs' ``duration`` [s] and, by Gumbel's stability under maxima (loc + scale ln(D/duration)),
-    over each of ``mpm_durations`` [s], with a parametric-bootstrap confidence interval."""
-    rng = np.random.default_rng(seed)
+    over each of ``mpm_durations`` [s], with an interval of the stated coverage (an exact pivot,
+    ``orchestrator.analysis.extremes``). Each MPM states its extrapolation factor D / duration and
+    whether it exceeds ``MAX_EXTRAPOLATION``; failed realisations are left out of every statistic
+    and counted (``n_failed``): they ended where the model stopped holding, which biases the maxima
+    of the survivors low."""
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]), []).append(r)
@@ -242,22 +246,14 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
             m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
             g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
         for name, col in (("surge_maxabs_dev", "surge_m_maxabs_dev"), ("tension_max", "tension_N_max")):
-            fit = gumbel_fit([r[col] for r in ok])
-            g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = fit["loc"], fit["scale"]
+            maxima = [r[col] for r in ok]
             for D in (duration, *mpm_durations):
+                e = mpm_interval(maxima, D / duration, level)
                 tag = f"{name}_mpm_{D:g}s"
-                if not math.isfinite(fit["loc"]):
-                    g[tag] = g[f"{tag}_ci_lo"] = g[f"{tag}_ci_hi"] = math.nan
-                    continue
-                shift = fit["scale"] * math.log(D / duration)
-                g[tag] = fit["loc"] + shift
-                boots = []
-                for _ in range(n_boot):
-                    sample = sstats.gumbel_r.rvs(fit["loc"], fit["scale"], size=fit["n"], random_state=rng)
-                    bl, bs = sstats.gumbel_r.fit(sample)
-                    boots.append(bl + bs * math.log(D / duration))
-                g[f"{tag}_ci_lo"], g[f"{tag}_ci_hi"] = (float(np.quantile(boots, (1 - level) / 2)),
-                                                        float(np.quantile(boots, (1 + level) / 2)))
+                g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = e["loc"], e["scale"]
+                g[tag], g[f"{tag}_ci_lo"], g[f"{tag}_ci_hi"] = e["mpm"], e["ci_lo"], e["ci_hi"]
+                g[f"{tag}_extrapolation"], g[f"{tag}_flag"] = e["ratio"], \
+                    ("extrapolated" if e["extrapolated"] else "") + (" too few maxima" if e["n"] < MIN_MAXIMA else "")
         out.append(g)
     return out
 
@@ -273,6 +269,18 @@ def _write_csv(path: Path, rows: list[dict], columns=None):
     os.replace(tmp, path)
 
 
+def _resummarise(out: Path, r: Realisation, row: dict, transient: float) -> dict:
+    """The summary of a finished realisation for another ``transient``: from its kept time series, not
+    a new run (a statistic is never labelled with a cut it was not computed with)."""
+    from types import SimpleNamespace
+    res = SimpleNamespace(status=row["status"], message=row.get("message", ""), end_time=row["end_time_s"],
+                          wall_time=row["wall_time_s"])
+    new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, transient),
+           "worker": row.get("worker", ""), "scenario_sha256": row["scenario_sha256"]}
+    (out / "runs" / r.folder / "summary.json").write_text(json.dumps(new, indent=1))
+    return new
+
+
 def _done(out: Path, r: Realisation) -> dict | None:
     p = out / "runs" / r.folder / "summary.json"
     if not p.is_file():
@@ -281,8 +289,32 @@ def _done(out: Path, r: Realisation) -> dict | None:
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
 
 
+TRANSIENT_SERIES = ("hull_surge_m", "hull_pitch_rad", "top_tension_N")
+"""The responses whose start-up decides the cut (orchestrator/analysis/transient.py)."""
+
+
+def _detect_transient(out: Path, realisations: list[Realisation]):
+    """The start-up's end found in the completed realisations' time series: per sea state on their
+    average across seeds, the latest over the sea states (None if no realisation completed)."""
+    from orchestrator.analysis.transient import detect_transient
+    groups: dict = {}
+    for r in realisations:
+        row = _done(out, r)
+        path = out / "runs" / r.folder / "timeseries.csv"
+        if row is not None and row["status"] == "completed" and path.is_file():
+            groups.setdefault((r.key["Hs_m"], r.key["Tp_s"]), []).append(np.genfromtxt(path, delimiter=",", names=True))
+    best = None
+    for runs in groups.values():
+        n = min(d.size for d in runs)
+        est = detect_transient(runs[0]["time_s"][:n], {c: np.vstack([d[c][:n] for d in runs]) for c in TRANSIENT_SERIES},
+                               ramp_time=float(realisations[0].scenario["waves"]["ramp_time"]))
+        if best is None or est.cut_s > best.cut_s:
+            best = est
+    return best
+
+
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
-                 transient: float = 60.0, retries: int = 2, fmu_dir: str | Path | None = None, log=print,
+                 transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
                  mpm_durations=(10800.0,), retry_failed: bool = True) -> dict:
     """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
     ``scheduler``), skipping those already in ``out/runs`` with the same resolved scenario (and, with
@@ -309,7 +341,10 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
         check_fmu_files(fmu_paths(Path(fmu_dir), realisations[0].scenario["tendon"]["model"]))
     except (OSError, ValueError) as exc:
         raise SetupError(str(exc)) from None
-    todo, skipped, retried = [], 0, 0
+    # "auto": the workers summarise from the end of the ramp; the cut found in the data replaces it
+    auto = transient == "auto"
+    transient = float(realisations[0].scenario["waves"]["ramp_time"]) if auto else float(transient)
+    todo, skipped, retried, resummarised = [], 0, 0, 0
     for r in realisations:
         row = _done(out, r)
         if row is None or (retry_failed and row.get("status") == "failed"):
@@ -319,8 +354,12 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             todo.append(r)
         else:
             skipped += 1
+            if row.get("transient_s") != float(transient):
+                _resummarise(out, r, row, transient)
+                resummarised += 1
     log(f"ensemble: {len(realisations)} realisations, {skipped} already done, {len(todo)} to run"
-        + (f" ({retried} failed before, retried)" if retried else ""))
+        + (f" ({retried} failed before, retried)" if retried else "")
+        + (f"; {resummarised} summarised again for --transient {transient:g}" if resummarised else ""))
     cluster = None
     t0 = time.perf_counter()
     if todo:
@@ -332,7 +371,7 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
                                  f"{' '.join(str(exc).split())[:200]})") from None
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=40)
+                                   dashboard_address=":0", silence_logs=40)
             client = Client(cluster)
         try:
             futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, r.folder,
@@ -359,6 +398,19 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             client.close()
             if cluster is not None:
                 cluster.close()
+    found = _detect_transient(out, realisations)
+    if found is not None:
+        log(f"ensemble: {found.describe()}")
+        if auto and found.cut_s != transient:
+            transient = found.cut_s
+            for r in realisations:
+                row = _done(out, r)
+                if row is not None and row.get("transient_s") != transient:
+                    _resummarise(out, r, row, transient)
+        elif not auto and transient < found.cut_s:
+            log(f"ensemble: warning: --transient {transient:g} s is shorter than the start-up found in the data "
+                f"({found.cut_s:.0f} s): the statistics include part of it; rerun with --transient "
+                f"{found.cut_s:.0f} or auto (the runs are kept and only summarised again)")
     rows = []
     for r in realisations:
         row = _done(out, r)
@@ -373,6 +425,9 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     if ens:
         _write_csv(out / "ensemble_statistics.csv", ens)
     info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo), "retried": retried,
+            "resummarised": resummarised, "transient_s": float(transient), "transient_auto": auto,
+            "transient_detected_s": None if found is None else found.cut_s,
+            "transient_detection_reliable": None if found is None else found.reliable,
             "completed": sum(r["status"] == "completed" for r in rows),
             "failed": sum(r["status"] == "failed" for r in rows), "lost": sum(r["status"] == "lost" for r in rows),
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,

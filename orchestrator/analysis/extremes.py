@@ -1,0 +1,88 @@
+"""Gumbel fits of maxima and the most probable maximum (MPM) over a longer duration, with intervals
+that hold their stated coverage.
+
+The Gumbel law is a location-scale family, so for maximum-likelihood estimates (mu, beta) of a
+sample of n maxima the quantity ``(q - mu_hat) / beta_hat`` has, for any quantile q = mu + c beta of
+the law, a distribution that depends on n and c only, not on mu or beta. Its quantiles, simulated
+once from the standard Gumbel, turn (mu_hat, beta_hat) into an interval for q with the stated
+coverage up to the Monte Carlo error of those quantiles: a parametric bootstrap-t on an exact pivot,
+which accounts for the fit (its bias and the scale's uncertainty at small n). The naive
+percentile bootstrap of the fitted MPM covered 88-90 % at n = 12 (issue 17); this one covers
+95 % within the simulation error (tests/test_extremes.py).
+
+The MPM over a duration D, from maxima over windows of length d, is the mode of the Gumbel law of the
+maximum over D: mu + beta ln(D / d) (the law is max-stable), that is c = ln(D / d).
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import math
+
+import numpy as np
+
+__all__ = ["gumbel_ml", "mpm_interval", "pivot_quantiles", "MIN_MAXIMA", "MAX_EXTRAPOLATION", "N_PIVOT"]
+
+MIN_MAXIMA = 10
+"""Fewer maxima than this give no fit (NaN): below it the scale is too uncertain to extrapolate."""
+MAX_EXTRAPOLATION = 20.0
+"""Duration ratios D / d above this are flagged (``extrapolated``): Gumbel's tail, fitted on shorter
+windows, then decides the answer more than the data do."""
+N_PIVOT = 20000
+"""Simulated samples for the pivot's quantiles: their Monte Carlo scatter is below 1 % of the
+interval's width at n = 12 (tests/test_extremes.py)."""
+
+def gumbel_ml(x) -> tuple[np.ndarray, np.ndarray]:
+    """Maximum-likelihood (loc, scale) of the Gumbel law for each row of ``x`` (shape (..., n)).
+
+    The scale solves beta = mean(x) - sum(x w) / sum(w) with w = exp(-x / beta), by Newton from the
+    moment estimate; then loc = -beta ln(mean(w)). Vectorised over rows (thousands of samples at once).
+    """
+    x = np.asarray(x, dtype=float)
+    xbar = x.mean(axis=-1, keepdims=True)
+    xs = x - xbar                      # shift for range: the equations are shift-equivariant
+    sd = xs.std(axis=-1, ddof=1, keepdims=True)
+    beta = np.where(sd > 0, sd * math.sqrt(6) / math.pi, 1.0)
+    for _ in range(60):
+        w = np.exp(-(xs - xs.max(axis=-1, keepdims=True)) / beta)
+        s0, s1, s2 = w.sum(-1, keepdims=True), (xs * w).sum(-1, keepdims=True), (xs * xs * w).sum(-1, keepdims=True)
+        g = beta - (0.0 - s1 / s0)     # mean(xs) = 0
+        dg = 1.0 + (s2 / s0 - (s1 / s0) ** 2) / beta ** 2
+        step = g / dg
+        beta = np.maximum(beta - step, beta * 0.1)
+        if np.all(np.abs(step) <= 1e-12 * beta):
+            break
+    m = xs.max(axis=-1, keepdims=True)
+    w = np.exp(-(xs - m) / beta)
+    loc = m - beta * np.log(w.sum(-1, keepdims=True) / x.shape[-1]) + xbar
+    return loc[..., 0], beta[..., 0]
+
+
+@functools.lru_cache(maxsize=256)
+def pivot_quantiles(n: int, c: float, level: float = 0.95, n_sim: int = N_PIVOT, seed: int = 0) -> tuple:
+    """The (1 - level) / 2 and (1 + level) / 2 quantiles of ``(c - mu_hat) / beta_hat`` for ML fits of
+    ``n`` standard Gumbel maxima: they depend on (n, c, level) only, so they are simulated once, from
+    a stream seeded by those alone (no other sea state, no order of computation moves them)."""
+    key = hashlib.sha256(repr((n, round(c, 12), level, seed)).encode()).digest()
+    rng = np.random.default_rng(int.from_bytes(key[:8], "little"))
+    mu, beta = gumbel_ml(rng.gumbel(0.0, 1.0, size=(n_sim, n)))
+    a = (1 - level) / 2
+    lo, hi = np.quantile((c - mu) / beta, (a, 1 - a))
+    return float(lo), float(hi)
+
+
+def mpm_interval(maxima, ratio: float, level: float = 0.95) -> dict:
+    """The MPM over ``ratio`` times the windows the ``maxima`` were taken over, and its interval.
+
+    Returns ``n``, ``loc``, ``scale``, ``mpm``, ``ci_lo``, ``ci_hi``, ``ratio`` and ``extrapolated``
+    (ratio > :data:`MAX_EXTRAPOLATION`). Fewer than :data:`MIN_MAXIMA` finite maxima give NaNs.
+    """
+    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
+    out = {"n": int(x.size), "ratio": float(ratio), "extrapolated": bool(ratio > MAX_EXTRAPOLATION)}
+    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
+        return {**out, "loc": math.nan, "scale": math.nan, "mpm": math.nan, "ci_lo": math.nan, "ci_hi": math.nan}
+    mu, beta = (float(v) for v in gumbel_ml(x))
+    c = math.log(ratio)
+    z_lo, z_hi = pivot_quantiles(int(x.size), c, level)
+    return {**out, "loc": mu, "scale": beta, "mpm": mu + beta * c, "ci_lo": mu + beta * z_lo,
+            "ci_hi": mu + beta * z_hi}
