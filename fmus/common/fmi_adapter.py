@@ -125,6 +125,9 @@ def _guard(name: str, fn):
         def call(self, vrs, values):
             try:
                 if self._fmi_state is not INSTANTIATED:
+                    if self._fmi_state not in allowed:
+                        raise FmiCallRefused(f"setting variables is not allowed in {self._fmi_state} "
+                                             "(FMI 2.0 state machine)")
                     self._check_set(vrs)
                 return fn(self, vrs, values)
             except BaseException as exc:
@@ -135,7 +138,7 @@ def _guard(name: str, fn):
 
         def call(self, *args):
             try:
-                if self._fmi_state is INSTANTIATED or self._fmi_state is FAILED:
+                if self._fmi_state not in allowed:
                     raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
                 if restoring and type(args[0]) is not dict and isinstance(args[0], (_RefusedState, _Deserialized)):
                     self._check_restorable(args[0])
@@ -393,10 +396,7 @@ class TlpSlave(Fmi2Slave):
 
     def _check_set(self, vrs) -> None:
         """After initialisation the fixed parameters are fixed: setting one is refused (the physics
-        was built from the old value; taking the new one silently would show a value not simulated).
-        After termination nothing is set."""
-        if self._fmi_state is TERMINATED or self._fmi_state is FAILED:
-            raise FmiCallRefused(f"setting variables is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
+        was built from the old value; taking the new one silently would show a value not simulated)."""
         if self._fixed_vrs is None:
             self._fixed_vrs = frozenset(vr for vr, v in self.vars.items()
                                         if v.causality == Fmi2Causality.parameter
@@ -446,7 +446,7 @@ class TlpSlave(Fmi2Slave):
         """Refuse a state that deserialisation refused, or one of another size than this instance's."""
         if isinstance(state, _RefusedState):
             raise FmiCallRefused(f"setFMUstate: refused a serialised state: {state.reason}")
-        if getattr(self, "model", None) is not None or not hasattr(self, "model"):
+        if getattr(self, "model", True) is not None:     # a body not built yet has nothing to compare
             why = state_codec.incompatibility(dict(state), type(self)._get_fmu_state.__wrapped__(self))
             if why:
                 raise FmiCallRefused(f"setFMUstate: a state of another size or layout: {why}")

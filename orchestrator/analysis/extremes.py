@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-__all__ = ["gumbel_ml", "mpm_interval", "pivot_quantiles", "MIN_MAXIMA", "MAX_EXTRAPOLATION", "N_PIVOT"]
+__all__ = ["gumbel_ml", "gumbel_fit", "mpm_interval", "pivot_quantiles", "MIN_MAXIMA", "MAX_EXTRAPOLATION", "N_PIVOT"]
 
 MIN_MAXIMA = 10
 """Fewer maxima than this give no fit (NaN): below it the scale is too uncertain to extrapolate."""
@@ -71,18 +71,26 @@ def pivot_quantiles(n: int, c: float, level: float = 0.95, n_sim: int = N_PIVOT,
     return float(lo), float(hi)
 
 
+def gumbel_fit(maxima) -> dict:
+    """Maximum-likelihood Gumbel fit of the finite ``maxima``: ``n``, ``loc``, ``scale`` (NaN with fewer
+    than :data:`MIN_MAXIMA` or all equal)."""
+    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
+    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
+        return {"n": int(x.size), "loc": math.nan, "scale": math.nan}
+    mu, beta = gumbel_ml(x)
+    return {"n": int(x.size), "loc": float(mu), "scale": float(beta)}
+
+
 def mpm_interval(maxima, ratio: float, level: float = 0.95) -> dict:
     """The MPM over ``ratio`` times the windows the ``maxima`` were taken over, and its interval.
 
     Returns ``n``, ``loc``, ``scale``, ``mpm``, ``ci_lo``, ``ci_hi``, ``ratio`` and ``extrapolated``
     (ratio > :data:`MAX_EXTRAPOLATION`). Fewer than :data:`MIN_MAXIMA` finite maxima give NaNs.
     """
-    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
-    out = {"n": int(x.size), "ratio": float(ratio), "extrapolated": bool(ratio > MAX_EXTRAPOLATION)}
-    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
-        return {**out, "loc": math.nan, "scale": math.nan, "mpm": math.nan, "ci_lo": math.nan, "ci_hi": math.nan}
-    mu, beta = (float(v) for v in gumbel_ml(x))
-    c = math.log(ratio)
-    z_lo, z_hi = pivot_quantiles(int(x.size), c, level)
-    return {**out, "loc": mu, "scale": beta, "mpm": mu + beta * c, "ci_lo": mu + beta * z_lo,
-            "ci_hi": mu + beta * z_hi}
+    fit = gumbel_fit(maxima)
+    out = {**fit, "ratio": float(ratio), "extrapolated": bool(ratio > MAX_EXTRAPOLATION)}
+    if math.isnan(fit["loc"]):
+        return {**out, "mpm": math.nan, "ci_lo": math.nan, "ci_hi": math.nan}
+    mu, beta, c = fit["loc"], fit["scale"], math.log(ratio)
+    z_lo, z_hi = pivot_quantiles(fit["n"], c, level)
+    return {**out, "mpm": mu + beta * c, "ci_lo": mu + beta * z_lo, "ci_hi": mu + beta * z_hi}

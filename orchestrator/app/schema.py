@@ -136,8 +136,9 @@ def _annotation(section: str, p: Parameter):
 
 
 _CONFIG = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False)
+_DEFAULTS = defaults()
 _MODELS = {s: create_model(f"{s}_section", __config__=_CONFIG,
-                           **{p.name: (_annotation(s, p), Field(default=defaults()[s][p.name],
+                           **{p.name: (_annotation(s, p), Field(default=_DEFAULTS[s][p.name],
                                                                 description=p.description +
                                                                 (f" [{p.unit}]" if p.unit else "")))
                               for p in ps})

@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.analysis.extremes import MIN_MAXIMA, gumbel_ml, mpm_interval
+from orchestrator.analysis.extremes import MIN_MAXIMA, gumbel_fit, mpm_interval  # noqa: F401 - gumbel_fit re-exported
 from orchestrator.analysis.response_statistics import response_statistics
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
@@ -203,16 +203,6 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
     return row
 
 
-def gumbel_fit(maxima) -> dict:
-    """Gumbel (type I) fit of per-realisation maxima by maximum likelihood: location and scale (NaN
-    below ``MIN_MAXIMA`` maxima, orchestrator/analysis/extremes.py)."""
-    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
-    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
-        return {"n": int(x.size), "loc": math.nan, "scale": math.nan}
-    loc, scale = gumbel_ml(x)
-    return {"n": int(x.size), "loc": float(loc), "scale": float(scale)}
-
-
 def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
     x = np.asarray([v for v in x if math.isfinite(v)], dtype=float)
     if x.size == 0:
@@ -247,10 +237,11 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
             g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
         for name, col in (("surge_maxabs_dev", "surge_m_maxabs_dev"), ("tension_max", "tension_N_max")):
             maxima = [r[col] for r in ok]
+            fit = gumbel_fit(maxima)
+            g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = fit["loc"], fit["scale"]
             for D in (duration, *mpm_durations):
                 e = mpm_interval(maxima, D / duration, level)
                 tag = f"{name}_mpm_{D:g}s"
-                g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = e["loc"], e["scale"]
                 g[tag], g[f"{tag}_ci_lo"], g[f"{tag}_ci_hi"] = e["mpm"], e["ci_lo"], e["ci_hi"]
                 g[f"{tag}_extrapolation"], g[f"{tag}_flag"] = e["ratio"], \
                     ("extrapolated" if e["extrapolated"] else "") + (" too few maxima" if e["n"] < MIN_MAXIMA else "")
