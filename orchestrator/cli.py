@@ -112,11 +112,22 @@ def _cmd_ensemble(args) -> int:
             raise ValueError(f"--transient {args.transient!r}: 'auto' or a number of seconds") from None
         if not (0.0 <= transient < base["run"]["duration"]):
             raise ValueError(f"--transient {args.transient}: must be in [0, duration = {base['run']['duration']:g}) s")
+    block = args.block
+    if block != "auto":
+        try:
+            block = float(block)
+        except ValueError:
+            raise ValueError(f"--block {args.block!r}: 'auto' or a number of seconds") from None
+        if not (1.0 <= block <= base["run"]["duration"]):
+            raise ValueError(f"--block {args.block}: must be in [1, duration = {base['run']['duration']:g}] s")
+    durations = parse_list(args.mpm_durations, float, "--mpm-durations")
+    if any(not (0 < D <= 1e7) for D in durations):
+        raise ValueError(f"--mpm-durations {args.mpm_durations}: each must be in (0, 1e7] s")
     reals = expand(base, seeds, hs, tp)
     out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
     info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
                         fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
-                        retry_failed=not args.keep_failed)
+                        retry_failed=not args.keep_failed, block=block, mpm_durations=tuple(durations))
     print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
           f"{info['skipped']} already done; {info['wall_time_s']:.0f} s wall; summary in {info['summary']}")
     return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
@@ -241,6 +252,11 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--transient", default="auto",
                    help="seconds cut before statistics, or auto: the start-up's end found in the runs "
                         "(MSER on surge, pitch and tension; docs/ensembles.md) (default: %(default)s)")
+    e.add_argument("--block", default="auto",
+                   help="block length for the block maxima [s], or auto: 2.5 periods of the slowest mode, at "
+                        "least 60 s (default: %(default)s)")
+    e.add_argument("--mpm-durations", default="10800",
+                   help="durations [s] of the most probable extremes, besides one run's (default: %(default)s)")
     e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
     e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")

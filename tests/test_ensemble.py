@@ -130,18 +130,29 @@ def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():
     assert fit["loc"] == pytest.approx(10.0, abs=0.15)
     assert fit["scale"] == pytest.approx(2.0, abs=0.1)
 
+    from orchestrator.analysis.extreme_samples import extreme_sample
+
     def rows(n):
         r = np.random.default_rng(n)
-        return [{"case": "c", "tendon": "beam", "Hs_m": 9.0, "Tp_s": 0.0, "status": "completed",
-                 "surge_m_std": r.normal(2.0, 0.3), "pitch_rad_std": 0.01, "tension_N_std": 1e5,
-                 "tendon282_m_std": 1.0, "surge_m_maxabs_dev": stats.gumbel_r.rvs(8, 1, random_state=r),
-                 "tension_N_max": stats.gumbel_r.rvs(6e7, 1e6, random_state=r)} for _ in range(n)]
+        out = []
+        for _ in range(n):
+            x = 8.0 + np.convolve(r.normal(size=1100), np.ones(10) / 10, "same")      # 540 s at 0.5 s
+            ext = {"surge_max": extreme_sample(x, 0.5, 60.0), "tension_max": extreme_sample(6e7 + 1e6 * x, 0.5, 60.0),
+                   "tension_min": extreme_sample(6e7 + 1e6 * x, 0.5, 60.0, sign=-1.0)}
+            out.append({"case": "c", "tendon": "beam", "Hs_m": 9.0, "Tp_s": 0.0, "status": "completed",
+                        "surge_m_std": r.normal(2.0, 0.3), "pitch_rad_std": 0.01, "tension_N_std": 1e5,
+                        "tendon282_m_std": 1.0, "extremes": ext})
+        return out
     widths = []
     for n in (10, 40, 160):
         g = ensemble_statistics(rows(n), 540.0)[0]
         widths.append(g["surge_m_std_ci_hi"] - g["surge_m_std_ci_lo"])
-        # the MPM over 3 hours lies above the MPM over one run: loc + scale ln(10800 / 540)
-        assert g["surge_maxabs_dev_mpm_10800s"] > g["surge_maxabs_dev_mpm_540s"]
+        # the MPM over 3 hours lies above the MPM over one run, the least tension below, by every method
+        for m in ("runs", "blocks", "pot", "rice"):
+            assert g[f"surge_max_{m}_mpm_10800s_m"] > g[f"surge_max_{m}_mpm_540s_m"], m
+            assert g[f"tension_min_{m}_mpm_10800s_N"] < g[f"tension_min_{m}_mpm_540s_N"], m
+            assert g[f"tension_min_{m}_mpm_10800s_ci_lo_N"] < g[f"tension_min_{m}_mpm_10800s_N"] \
+                < g[f"tension_min_{m}_mpm_10800s_ci_hi_N"], m
     # the t-interval shrinks as 1 / sqrt(n): a factor 2 per 4 times the runs, to sampling scatter
     assert widths[0] / widths[1] == pytest.approx(2.0, rel=0.35)
     assert widths[1] / widths[2] == pytest.approx(2.0, rel=0.35)

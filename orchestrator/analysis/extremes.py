@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-__all__ = ["gumbel_ml", "gumbel_fit", "mpm_interval", "pivot_quantiles", "MIN_MAXIMA", "MAX_EXTRAPOLATION", "N_PIVOT"]
+__all__ = ["gumbel_ml", "gumbel_ml_censored", "gumbel_fit", "mpm_interval", "pivot_quantiles", "MIN_MAXIMA",
+           "MAX_EXTRAPOLATION", "N_PIVOT"]
 
 MIN_MAXIMA = 10
 """Fewer maxima than this give no fit (NaN): below it the scale is too uncertain to extrapolate."""
@@ -71,23 +72,56 @@ def pivot_quantiles(n: int, c: float, level: float = 0.95, n_sim: int = N_PIVOT,
     return float(lo), float(hi)
 
 
-def gumbel_fit(maxima) -> dict:
-    """Maximum-likelihood Gumbel fit of the finite ``maxima``: ``n``, ``loc``, ``scale`` (NaN with fewer
-    than :data:`MIN_MAXIMA` or all equal)."""
-    x = np.asarray([m for m in maxima if math.isfinite(m)], dtype=float)
-    if x.size < MIN_MAXIMA or np.ptp(x) == 0:
-        return {"n": int(x.size), "loc": math.nan, "scale": math.nan}
-    mu, beta = gumbel_ml(x)
-    return {"n": int(x.size), "loc": float(mu), "scale": float(beta)}
+def gumbel_ml_censored(x, censored) -> tuple[float, float]:
+    """Maximum-likelihood (loc, scale) of the Gumbel law from maxima ``x`` of which those flagged in
+    ``censored`` are only lower bounds (a realisation that failed before its window ended: its maximum
+    would have been at least the value reached). Those enter by their survival probability
+    ``1 - F(x)`` instead of the density, so that they pull the fit up instead of being dropped."""
+    from scipy.optimize import minimize
+    x = np.asarray(x, dtype=float)
+    c = np.asarray(censored, dtype=bool)
+    xbar, sd = x.mean(), x.std() or 1.0
+    z0 = (x - xbar) / sd               # standardised: the optimiser sees O(1) numbers, in m or in N
+    mu0, b0 = gumbel_ml(z0[~c]) if np.count_nonzero(~c) >= 2 else (0.0, 1.0)
+
+    def nll(p):
+        mu, lb = p
+        b = math.exp(lb)
+        z = (z0 - mu) / b
+        obs = np.sum(lb + z[~c] + np.exp(-z[~c]))
+        # log(1 - exp(-exp(-z))) without cancellation for large z
+        cens = -np.sum(np.log(-np.expm1(-np.exp(-z[c]))))
+        return float(obs + cens)
+
+    r = minimize(nll, (float(mu0), math.log(float(b0))), method="Nelder-Mead",
+                 options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
+    return float(xbar + sd * r.x[0]), float(sd * math.exp(r.x[1]))
 
 
-def mpm_interval(maxima, ratio: float, level: float = 0.95) -> dict:
+def gumbel_fit(maxima, censored=None) -> dict:
+    """Maximum-likelihood Gumbel fit of the finite ``maxima``: ``n`` (all of them), ``n_censored``,
+    ``loc``, ``scale`` (NaN with fewer than :data:`MIN_MAXIMA` or all equal). ``censored`` flags the
+    maxima that are only lower bounds (:func:`gumbel_ml_censored`)."""
+    x = np.asarray(maxima, dtype=float)
+    c = np.zeros(x.shape, bool) if censored is None else np.asarray(censored, dtype=bool)
+    keep = np.isfinite(x)
+    x, c = x[keep], c[keep]
+    out = {"n": int(x.size), "n_censored": int(np.count_nonzero(c))}
+    if x.size < MIN_MAXIMA or np.ptp(x) == 0 or np.count_nonzero(~c) < 2:
+        return {**out, "loc": math.nan, "scale": math.nan}
+    mu, beta = gumbel_ml_censored(x, c) if c.any() else gumbel_ml(x)
+    return {**out, "loc": float(mu), "scale": float(beta)}
+
+
+def mpm_interval(maxima, ratio: float, level: float = 0.95, censored=None) -> dict:
     """The MPM over ``ratio`` times the windows the ``maxima`` were taken over, and its interval.
 
-    Returns ``n``, ``loc``, ``scale``, ``mpm``, ``ci_lo``, ``ci_hi``, ``ratio`` and ``extrapolated``
-    (ratio > :data:`MAX_EXTRAPOLATION`). Fewer than :data:`MIN_MAXIMA` finite maxima give NaNs.
+    Returns ``n``, ``n_censored``, ``loc``, ``scale``, ``mpm``, ``ci_lo``, ``ci_hi``, ``ratio`` and
+    ``extrapolated`` (ratio > :data:`MAX_EXTRAPOLATION`). Fewer than :data:`MIN_MAXIMA` finite maxima
+    give NaNs. With censored maxima the pivot of the uncensored sample of the same size is used: the
+    interval is then approximate (its coverage was measured for uncensored samples only).
     """
-    fit = gumbel_fit(maxima)
+    fit = gumbel_fit(maxima, censored)
     out = {**fit, "ratio": float(ratio), "extrapolated": bool(ratio > MAX_EXTRAPOLATION)}
     if math.isnan(fit["loc"]):
         return {**out, "mpm": math.nan, "ci_lo": math.nan, "ci_hi": math.nan}

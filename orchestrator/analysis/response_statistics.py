@@ -11,6 +11,14 @@ Conventions (those of ocean engineering, as in MHKiT and OrcaFlex):
   ``segment_s`` seconds with 50 % overlap, each detrended by its mean. The
   frequency resolution is ``1 / segment_s`` Hz; a record shorter than one
   segment is taken as a single segment (a windowed periodogram).
+* What it does not give: the variance below about ``1 / segment_s`` Hz,
+  which each segment's mean removes and the window smears. A slow mode near
+  that frequency loses part of its variance and its peak moves by a bin when
+  the segment changes (issue 17: 100 s segments kept 0.82-0.86 of Case 1's
+  surge variance, whose pendulum mode is at 0.023 Hz).
+  :func:`psd_segment` chooses a segment of several slowest periods, and
+  :attr:`Psd.variance` against the series' own variance says what was kept
+  (``variance_fraction`` of :class:`ResponseStatistics`).
 * The significant response is ``4 sqrt(m0)``, the double amplitude defined as
   the significant wave height is (``Hs = 4 sqrt(m0)``); the significant
   amplitude is half of it.
@@ -24,7 +32,22 @@ import numpy as np
 from scipy import signal
 
 __all__ = ["Psd", "welch_psd", "peak_frequencies", "ResponseStatistics", "response_statistics",
-           "sampling_interval"]
+           "sampling_interval", "psd_segment", "PSD_PERIODS"]
+
+PSD_PERIODS = 8.0
+"""A segment spans this many periods of the slowest mode: its peak then lies in the eighth bin, and
+little variance is lost below the first bin (Case 1, 20 runs of 600 s averaged: the PSD holds 1.00
+of the surge variance with 354 s segments, 0.95 with 100 s; a drift below 0.01 Hz loses more,
+tests/test_extreme_estimates.py)."""
+
+
+def psd_segment(window_s: float, slowest_period_s: float, periods: float = PSD_PERIODS,
+                minimum_s: float = 100.0) -> float:
+    """The Welch segment [s] for a record of ``window_s`` seconds whose slowest mode has the period
+    ``slowest_period_s``: ``periods`` of that period and at least ``minimum_s``, but no longer than the
+    record (then one segment, a windowed periodogram)."""
+    want = max(minimum_s, periods * slowest_period_s) if slowest_period_s > 0 else minimum_s
+    return float(min(window_s, want))
 
 
 def sampling_interval(t: np.ndarray, rtol: float = 1e-6) -> float:
@@ -106,6 +129,8 @@ class ResponseStatistics:
     significant_response: float   # 4 std: double amplitude, as Hs = 4 sqrt(m0)
     peak_frequency_hz: float
     zero_upcrossing_period_s: float
+    psd_segment_s: float          # the Welch segment the peak was taken from
+    variance_fraction: float      # the PSD's integral over the variance: what the PSD's bins hold
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -122,7 +147,9 @@ def response_statistics(x, dt: float, segment_s: float = 100.0) -> ResponseStati
     dev = x - mean
     up = np.count_nonzero((dev[:-1] < 0) & (dev[1:] >= 0))
     Tz = (x.size - 1) * dt / up if up else math.inf
-    peak = welch_psd(x, dt, segment_s).peak if x.size >= 8 else 0.0
+    psd = welch_psd(x, dt, segment_s) if x.size >= 8 else None
     return ResponseStatistics(mean=mean, std=std, minimum=float(x.min()), maximum=float(x.max()),
                               max_abs_deviation=float(np.max(np.abs(dev))), significant_response=4.0 * std,
-                              peak_frequency_hz=peak, zero_upcrossing_period_s=float(Tz))
+                              peak_frequency_hz=psd.peak if psd else 0.0, zero_upcrossing_period_s=float(Tz),
+                              psd_segment_s=psd.segment_s if psd else math.nan,
+                              variance_fraction=psd.variance / std ** 2 if psd and std > 0 else math.nan)

@@ -36,8 +36,10 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.analysis.extremes import MIN_MAXIMA, gumbel_fit, mpm_interval  # noqa: F401 - gumbel_fit re-exported
-from orchestrator.analysis.response_statistics import response_statistics
+from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates
+from orchestrator.analysis.extreme_samples import block_length, extreme_sample
+from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
+from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
            "gumbel_fit", "SUMMARY_COLUMNS", "SetupError", "MAX_REALISATIONS"]
@@ -46,9 +48,15 @@ __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemb
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
              ("tendon_surge_282m_m", "tendon282_m")]
 SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
-                    "wall_time_s", "worker", "window_s", "transient_s"]
+                    "wall_time_s", "worker", "window_s", "transient_s", "block_s"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
+# the extremes estimated across realisations: name, column, sign (-1: a minimum), unit
+EXTREMES = [("surge_max", "hull_surge_m", 1.0, "m"), ("tension_max", "top_tension_N", 1.0, "N"),
+            ("tension_min", "top_tension_N", -1.0, "N")]
+# the responses whose ensemble-averaged PSD is reported
+PSD_RESPONSES = [("hull_surge_m", "surge_m", "m"), ("hull_pitch_rad", "pitch_rad", "rad"),
+                 ("top_tension_N", "tension_N", "N")]
 
 MAX_REALISATIONS = 10000
 """Realisations of one ensemble, checked before any is expanded (10000 three-hour runs are about
@@ -139,13 +147,18 @@ def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
     return out
 
 
-def _summarise(sc, tag: str, run_dir: Path, res, transient: float) -> dict:
+def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
+    """One realisation's row: its statistics over the window from ``analysis["transient_s"]`` and, under
+    ``extremes``, the data of each extreme-value estimate (``EXTREMES``) with blocks of
+    ``analysis["block_s"]``; a failed run's last block and cycle are censored."""
+    transient = float(analysis["transient_s"])
     w = sc["waves"]
     row = {"tag": tag, "case": sc.name, "tendon": sc["tendon"]["model"], "Hs_m": float(w["Hs"]),
            "Tp_s": float(w["Tp"]), "seed": int(w["seed"]), "status": res.status,
            "message": " ".join(res.message.split())[:500], "end_time_s": res.end_time,
            "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0,
-           "transient_s": float(transient)}
+           "transient_s": transient, "block_s": float(analysis["block_s"]), "analysis": dict(analysis),
+           "extremes": {}}
     for _, n in RESPONSES:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
             row[f"{n}_{s}"] = math.nan
@@ -161,11 +174,14 @@ def _summarise(sc, tag: str, run_dir: Path, res, transient: float) -> dict:
                     st = response_statistics(d[col][sel], dt, segment_s=min(100.0, row["window_s"]))
                     row.update({f"{n}_mean": st.mean, f"{n}_std": st.std, f"{n}_min": st.minimum,
                                 f"{n}_max": st.maximum, f"{n}_maxabs_dev": st.max_abs_deviation})
+                for name, col, sign, _unit in EXTREMES:
+                    row["extremes"][name] = extreme_sample(d[col][sel], dt, float(analysis["block_s"]),
+                                                           failed=res.status == "failed", sign=sign)
     return row
 
 
 def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
-                    transient: float, fmu_dir_given: bool = True) -> dict:
+                    analysis: dict, fmu_dir_given: bool = True) -> dict:
     """Run one realisation into ``out_root/runs/<folder>`` (atomically) and return its summary row.
     Runs on a Dask worker; skips a realisation whose folder already exists. A fault of the setup (the
     FMUs, the folders) raises :class:`SetupError`; what the model does (a slack tendon) is a result."""
@@ -192,7 +208,7 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
         # returned, not raised: Dask would retry the task and log each try
         shutil.rmtree(tmp, ignore_errors=True)
         return {"setup_error": f"{tag}: {' '.join(res.message.split())}"}
-    row = _summarise(sc, tag, tmp, res, transient)
+    row = _summarise(sc, tag, tmp, res, analysis)
     row["scenario_sha256"] = sc.identity()
     (tmp / "summary.json").write_text(json.dumps(row, indent=1))
     try:
@@ -214,39 +230,58 @@ def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
     return m, m - half, m + half
 
 
+def _unit_suffix(key: str, unit: str) -> str:
+    """The unit of an ``extreme_estimates`` key: levels carry the response's unit, counts, ratios, shapes
+    and flags none."""
+    if key.endswith(("_extrapolation", "_flag", "_n", "_n_censored", "_xi", "_n_exceed")):
+        return key
+    if key.endswith("_rate_per_s") or key.endswith("_s"):
+        return key
+    return f"{key}_{unit}"
+
+
 def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.0,), level: float = 0.95) -> list[dict]:
-    """Across the completed realisations of each sea state (Hs, Tp): the mean of each response's
-    standard deviation with its confidence interval (Student t, shrinking as 1/sqrt(n)); a Gumbel fit
-    of the per-run largest |surge - mean| and largest tension, and the most probable maximum (MPM) over
-    the runs' ``duration`` [s] and, by Gumbel's stability under maxima (loc + scale ln(D/duration)),
-    over each of ``mpm_durations`` [s], with an interval of the stated coverage (an exact pivot,
-    ``orchestrator.analysis.extremes``). Each MPM states its extrapolation factor D / duration and
-    whether it exceeds ``MAX_EXTRAPOLATION``; failed realisations are left out of every statistic
-    and counted (``n_failed``): they ended where the model stopped holding, which biases the maxima
-    of the survivors low."""
+    """Across the realisations of each sea state (Hs, Tp): the mean of each response's standard deviation
+    with its confidence interval (Student t, shrinking as 1/sqrt(n), completed runs only); and for each
+    of ``EXTREMES`` (largest surge, largest and least top tension) the most probable maximum (minimum)
+    over the runs' analysed ``duration`` [s] and over each of ``mpm_durations`` [s] by four methods side
+    by side, each with its interval (``orchestrator.analysis.extreme_estimates``): Gumbel of the runs'
+    maxima, GEV of block maxima, Pareto of peaks over a threshold and Rayleigh/Rice. Failed
+    realisations enter the extremes as censored (their last block and cycle are lower bounds) and are
+    counted in ``n_failed``. A most probable least tension below zero is flagged ``slack``."""
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]), []).append(r)
     out = []
+    durations = (duration, *[D for D in mpm_durations if D != duration])
     for (case, tendon, hs, tp), rs in sorted(groups.items()):
         ok = [r for r in rs if r["status"] == "completed"]
         g = {"case": case, "tendon": tendon, "Hs_m": hs, "Tp_s": tp, "n_runs": len(rs), "n_completed": len(ok),
-             "n_failed": len(rs) - len(ok), "duration_s": duration}
+             "n_failed": sum(r["status"] == "failed" for r in rs), "duration_s": duration}
         for _, n in RESPONSES:
             m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
             g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
-        for name, col in (("surge_maxabs_dev", "surge_m_maxabs_dev"), ("tension_max", "tension_N_max")):
-            maxima = [r[col] for r in ok]
-            fit = gumbel_fit(maxima)
-            g[f"{name}_gumbel_loc"], g[f"{name}_gumbel_scale"] = fit["loc"], fit["scale"]
-            for D in (duration, *mpm_durations):
-                e = mpm_interval(maxima, D / duration, level)
-                tag = f"{name}_mpm_{D:g}s"
-                g[tag], g[f"{tag}_ci_lo"], g[f"{tag}_ci_hi"] = e["mpm"], e["ci_lo"], e["ci_hi"]
-                g[f"{tag}_extrapolation"], g[f"{tag}_flag"] = e["ratio"], \
-                    ("extrapolated" if e["extrapolated"] else "") + (" too few maxima" if e["n"] < MIN_MAXIMA else "")
+        used = [r for r in rs if r["status"] in ("completed", "failed") and r.get("extremes")]
+        for name, _col, sign, unit in EXTREMES:
+            samples = [r["extremes"][name] for r in used if name in r["extremes"]]
+            est = extreme_estimates(samples, durations, level, completed=[r["status"] == "completed" for r in used
+                                                                          if name in r["extremes"]])
+            if name == "tension_min":
+                for k in [k for k in est if k.endswith("_flag")]:
+                    v = est[k[: -len("_flag")]]
+                    if math.isfinite(v) and v < 0:
+                        est[k] = (est[k] + " slack").strip()
+            g.update({f"{name}_{_unit_suffix(k, unit)}": v for k, v in est.items()
+                      if k not in ("window_s", "block_s")})
+            g.setdefault("_estimates", {})[name] = est
+            g.setdefault("block_s", est.get("block_s", math.nan))
         out.append(g)
     return out
+
+
+def extreme_columns(durations=(10800.0,)) -> list[str]:
+    """The MPM columns of ``ensemble_statistics.csv`` for the given durations (documentation, tests)."""
+    return [f"{name}_{m}_mpm_{D:g}s_{unit}" for name, _, _, unit in EXTREMES for m in METHODS for D in durations]
 
 
 def _write_csv(path: Path, rows: list[dict], columns=None):
@@ -260,13 +295,14 @@ def _write_csv(path: Path, rows: list[dict], columns=None):
     os.replace(tmp, path)
 
 
-def _resummarise(out: Path, r: Realisation, row: dict, transient: float) -> dict:
-    """The summary of a finished realisation for another ``transient``: from its kept time series, not
-    a new run (a statistic is never labelled with a cut it was not computed with)."""
+def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
+    """The summary of a finished realisation for other ``analysis`` settings (the transient cut, the
+    block): from its kept time series, not a new run (a statistic is never labelled with settings it
+    was not computed with)."""
     from types import SimpleNamespace
     res = SimpleNamespace(status=row["status"], message=row.get("message", ""), end_time=row["end_time_s"],
                           wall_time=row["wall_time_s"])
-    new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, transient),
+    new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, analysis),
            "worker": row.get("worker", ""), "scenario_sha256": row["scenario_sha256"]}
     (out / "runs" / r.folder / "summary.json").write_text(json.dumps(new, indent=1))
     return new
@@ -278,6 +314,80 @@ def _done(out: Path, r: Realisation) -> dict | None:
         return None
     row = json.loads(p.read_text())
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
+
+
+ANALYSIS_VERSION = 2
+"""Raised when what a summary holds changes: a rerun then summarises the kept runs again."""
+
+
+def _slowest_period(sc) -> float:
+    """The period [s] of the scenario's slowest natural mode (the pendulum surge), linearised."""
+    from orchestrator.reference.modes import natural_modes
+    return 1.0 / natural_modes(sc, 1).modes[0].frequency_hz
+
+
+def _add_psds(out: Path, realisations: list[Realisation], transient: float, segment_s: float, ens: list[dict]) -> None:
+    """The Welch PSD of surge, pitch and tension averaged over each sea state's completed realisations
+    (segments of ``segment_s``), into ``psd.csv`` (one column per sea state and response, in unit^2/Hz)
+    and, per sea state, its peak, resolution and the fraction of the time-domain variance its bins hold."""
+    by_state: dict = {}
+    for r in realisations:
+        row = _done(out, r)
+        path = out / "runs" / r.folder / "timeseries.csv"
+        if row is None or row["status"] != "completed" or not path.is_file():
+            continue
+        d = np.genfromtxt(path, delimiter=",", names=True)
+        sel = d["time_s"] >= transient
+        if np.count_nonzero(sel) < 16:
+            continue
+        dt = float(np.median(np.diff(d["time_s"])))
+        acc = by_state.setdefault((r.scenario.name, r.scenario["tendon"]["model"], r.key["Hs_m"], r.key["Tp_s"]), {})
+        for col, n, _ in PSD_RESPONSES:
+            p = welch_psd(d[col][sel], dt, segment_s)
+            a = acc.setdefault(n, {"f": p.f, "S": [], "var": [], "seg": p.segment_s, "df": p.df})
+            if p.f.size == a["f"].size:
+                a["S"].append(p.S)
+                a["var"].append(float(np.var(d[col][sel])))
+    columns: dict = {}
+    for g in ens:
+        acc = by_state.get((g["case"], g["tendon"], g["Hs_m"], g["Tp_s"]), {})
+        for _col, n, unit in PSD_RESPONSES:
+            a = acc.get(n)
+            g.update({f"{n}_psd_peak_hz": math.nan, f"{n}_psd_segment_s": segment_s, f"{n}_psd_df_hz": math.nan,
+                      f"{n}_psd_variance_fraction": math.nan})
+            if not a or not a["S"]:
+                continue
+            S = np.mean(a["S"], axis=0)
+            g.update({f"{n}_psd_peak_hz": float(a["f"][1:][np.argmax(S[1:])]), f"{n}_psd_segment_s": a["seg"],
+                      f"{n}_psd_df_hz": a["df"],
+                      f"{n}_psd_variance_fraction": float(np.sum(S) * a["df"]) / float(np.mean(a["var"]))})
+            columns.setdefault("f_Hz", a["f"])
+            if columns["f_Hz"].size == a["f"].size:
+                columns[f"{g['case']}_{g['tendon']}_hs{g['Hs_m']:g}_tp{g['Tp_s']:g}_{n}_psd_{unit}2_per_Hz"] = S
+    if len(columns) > 1:
+        names = list(columns)
+        np.savetxt(out / "psd.csv", np.column_stack([columns[k] for k in names]), delimiter=",",
+                   header=",".join(names), comments="", fmt="%.9g")
+
+
+def _exceedance_figures(rows: list[dict], ens: list[dict], folder: Path) -> list[Path]:
+    """Per sea state, the exceedance probability of the block maxima of each extreme, empirical against
+    each fitted law (``orchestrator.campaigns.figures.plot_exceedance``)."""
+    from orchestrator.campaigns.figures import plot_exceedance
+    paths = []
+    for g in ens:
+        key = (g["case"], g["tendon"], g["Hs_m"], g["Tp_s"])
+        state = [r for r in rows if (r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]) == key and r.get("extremes")]
+        panels = []
+        for name, _col, sign, unit in EXTREMES:
+            samples = [r["extremes"][name] for r in state if name in r["extremes"]]
+            est = g.get("_estimates", {}).get(name)
+            if samples and est:
+                panels.append((name, sign, unit, samples, est))
+        if panels:
+            tag = f"{g['case']}_{g['tendon']}_hs{g['Hs_m']:g}_tp{g['Tp_s']:g}"
+            paths.append(plot_exceedance(tag, panels, folder / f"exceedance_{tag}.png"))
+    return paths
 
 
 TRANSIENT_SERIES = ("hull_surge_m", "hull_pitch_rad", "top_tension_N")
@@ -306,11 +416,13 @@ def _detect_transient(out: Path, realisations: list[Realisation]):
 
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                  transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
-                 mpm_durations=(10800.0,), retry_failed: bool = True) -> dict:
+                 mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
     """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
     ``scheduler``), skipping those already in ``out/runs`` with the same resolved scenario (and, with
     ``retry_failed`` False, those that failed); write ``summary.csv`` (one row per realisation) and
-    ``ensemble_statistics.csv`` (one row per sea state). Returns counts and paths. A setup fault in
+    ``ensemble_statistics.csv`` (one row per sea state), ``psd.csv`` and the exceedance figures. ``block``
+    [s] cuts the records for the block maxima ("auto": from the slowest mode, ``block_length``).
+    Returns counts and paths. A setup fault in
     any task stops the ensemble with :class:`SetupError`; what was finished is kept."""
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -335,6 +447,9 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     # "auto": the workers summarise from the end of the ramp; the cut found in the data replaces it
     auto = transient == "auto"
     transient = float(realisations[0].scenario["waves"]["ramp_time"]) if auto else float(transient)
+    slowest = _slowest_period(realisations[0].scenario)
+    block_s = block_length(slowest) if block == "auto" else float(block)
+    analysis = {"transient_s": transient, "block_s": block_s, "version": ANALYSIS_VERSION}
     todo, skipped, retried, resummarised = [], 0, 0, 0
     for r in realisations:
         row = _done(out, r)
@@ -345,12 +460,13 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             todo.append(r)
         else:
             skipped += 1
-            if row.get("transient_s") != float(transient):
-                _resummarise(out, r, row, transient)
+            if row.get("analysis") != analysis:
+                _resummarise(out, r, row, analysis)
                 resummarised += 1
     log(f"ensemble: {len(realisations)} realisations, {skipped} already done, {len(todo)} to run"
         + (f" ({retried} failed before, retried)" if retried else "")
-        + (f"; {resummarised} summarised again for --transient {transient:g}" if resummarised else ""))
+        + (f"; {resummarised} summarised again (--transient {transient:g}, block {block_s:g} s)"
+           if resummarised else ""))
     cluster = None
     t0 = time.perf_counter()
     if todo:
@@ -366,7 +482,7 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             client = Client(cluster)
         try:
             futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, r.folder,
-                                  str(out.resolve()), fmu_dir, transient, given,
+                                  str(out.resolve()), fmu_dir, analysis, given,
                                   key=f"tlp-{r.tag}-{uuid.uuid4().hex[:6]}", retries=retries, pure=False)
                     for r in todo]
             done = 0
@@ -394,10 +510,11 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
         log(f"ensemble: {found.describe()}")
         if auto and found.cut_s != transient:
             transient = found.cut_s
+            analysis = {**analysis, "transient_s": transient}
             for r in realisations:
                 row = _done(out, r)
-                if row is not None and row.get("transient_s") != transient:
-                    _resummarise(out, r, row, transient)
+                if row is not None and row.get("analysis") != analysis:
+                    _resummarise(out, r, row, analysis)
         elif not auto and transient < found.cut_s:
             log(f"ensemble: warning: --transient {transient:g} s is shorter than the start-up found in the data "
                 f"({found.cut_s:.0f} s): the statistics include part of it; rerun with --transient "
@@ -412,16 +529,28 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
                          **r.key, "status": "lost", "message": "no result (its worker died repeatedly)"})
     _write_csv(out / "summary.csv", rows, SUMMARY_COLUMNS)
     duration = float(realisations[0].scenario["run"]["duration"]) - transient
-    ens = ensemble_statistics([r for r in rows if r["status"] != "lost"], duration, mpm_durations)
+    kept = [r for r in rows if r["status"] != "lost"]
+    if block_s > duration:
+        log(f"ensemble: warning: blocks of {block_s:g} s are longer than the analysed {duration:g} s of each run: "
+            f"no block maxima; run longer realisations or give --block")
+    figures: list = []
+    ens = ensemble_statistics(kept, duration, mpm_durations)
     if ens:
+        segment = psd_segment(duration, slowest)
+        _add_psds(out, realisations, transient, segment, ens)
+        figures = _exceedance_figures(kept, ens, out / "figures")
+        for g in ens:
+            g.pop("_estimates", None)
         _write_csv(out / "ensemble_statistics.csv", ens)
     info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo), "retried": retried,
             "resummarised": resummarised, "transient_s": float(transient), "transient_auto": auto,
+            "block_s": block_s, "slowest_period_s": slowest,
             "transient_detected_s": None if found is None else found.cut_s,
             "transient_detection_reliable": None if found is None else found.reliable,
             "completed": sum(r["status"] == "completed" for r in rows),
             "failed": sum(r["status"] == "failed" for r in rows), "lost": sum(r["status"] == "lost" for r in rows),
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
-            "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv")}
+            "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv"),
+            "figures": [str(p) for p in figures]}
     (out / "ensemble.json").write_text(json.dumps(info, indent=1))
     return info

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["QUANTITIES", "plot_run", "plot_overlay", "plot_shapes", "plot_modes"]
+__all__ = ["QUANTITIES", "plot_run", "plot_overlay", "plot_shapes", "plot_modes", "plot_exceedance"]
 
 # column, axis label, unit
 QUANTITIES = [("hull_surge_m", "hull surge", "m"), ("hull_pitch_rad", "hull pitch", "rad"),
@@ -99,3 +99,37 @@ def plot_modes(title: str, analysis, path: Path, n: int = 4) -> Path:
         ax.plot(np.concatenate([[0.0], m.shape]), np.concatenate([[0.0], h]), lw=1.0,
                 label=f"{m.frequency_hz:.4f} Hz ({m.label})")
     return _finish_height_plot(fig, ax, "lateral displacement [-] (largest = 1)", title, path)
+
+
+def plot_exceedance(title: str, panels: list, path: Path) -> Path:
+    """One panel per extreme: the empirical exceedance probability of the block maxima (Weibull
+    plotting positions i / (n + 1), censored blocks left out) against each fitted law's, on a log
+    scale. ``panels`` holds (name, sign, unit, samples, estimates) as in
+    ``orchestrator.campaigns.ensemble._exceedance_figures``; a minimum's axis is the response itself,
+    with the probability of falling below."""
+    from orchestrator.analysis.extreme_estimates import exceedance_laws
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.2), squeeze=False)
+    for ax, (name, sign, unit, samples, est) in zip(axes[0], panels):
+        b = []
+        for s in samples:
+            v = list(s["blocks"])
+            if s["blocks_censored_last"] and v:
+                v = v[:-1]
+            b.extend(v)
+        b = np.sort(np.asarray(b, float))
+        if b.size:
+            p = 1.0 - np.arange(1, b.size + 1) / (b.size + 1)
+            ax.semilogy(sign * b, p, "k.", ms=4, label=f"{b.size} block maxima")
+            span = np.ptp(b) or abs(b[0]) or 1.0
+            x = np.linspace(b[0] - 0.2 * span, b[-1] + 0.6 * span, 400)
+            for label, prob in exceedance_laws(est, float(est["block_s"]), x).items():
+                ax.semilogy(sign * x, prob, lw=1.2, label=label)
+        ax.set_ylim(max(1e-4, 0.3 / max(b.size, 1)), 1.0)
+        ax.set_xlabel(f"{name.replace('_', ' ')} over {est['block_s']:g} s [{unit}]")
+        ax.set_ylabel("probability of exceeding" if sign > 0 else "probability of falling below")
+        ax.grid(alpha=0.3, which="both")
+        if b.size:
+            ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -1,0 +1,147 @@
+"""Four estimates of the most probable maximum (or minimum) over a duration D from an ensemble of
+records, side by side, each with its interval:
+
+* ``runs``: Gumbel of the records' maxima, extrapolated by max-stability, ``loc + scale ln(D / d)``
+  with d the records' window (``orchestrator.analysis.extremes``);
+* ``blocks``: GEV of the maxima of blocks of each record (``orchestrator.analysis.block_maxima``):
+  several maxima per record, so more data per fit, at the price of a longer extrapolation;
+* ``pot``: peaks over a threshold, pooled across records, generalised Pareto
+  (``orchestrator.analysis.peaks_over_threshold``): the whole ensemble's time enters, so D is within
+  the data when the ensemble is longer than D;
+* ``rice``: the Rayleigh/Rice level from the moments (``orchestrator.analysis.spectral_extremes``):
+  exact for a Gaussian narrow-banded response, blind to the tails' shape.
+
+They agree when the response is stationary, the records long enough and the tails Gaussian-like;
+where they disagree, the tail-fitted ones (blocks, pot) say what the data say.
+
+A minimum is the maximum of the negated series: the samples carry the sign, and the results are
+given back in the response's own sign (a most probable minimum, with its interval's ends swapped).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from orchestrator.analysis.block_maxima import gev_fit, gev_mpm
+from orchestrator.analysis.extremes import MAX_EXTRAPOLATION, MIN_MAXIMA, gumbel_fit, mpm_interval
+from orchestrator.analysis.peaks_over_threshold import MIN_EXCEEDANCES, pot_mpm
+from orchestrator.analysis.spectral_extremes import rice_mpm_ensemble
+
+__all__ = ["METHODS", "extreme_estimates", "exceedance_laws"]
+
+METHODS = ("runs", "blocks", "pot", "rice")
+
+
+def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
+    parts = []
+    if ratio > MAX_EXTRAPOLATION:
+        parts.append("extrapolated")
+    if n < n_min:
+        parts.append("too few maxima" if n_min == MIN_MAXIMA else "too few exceedances")
+    if n_censored:
+        parts.append(f"{n_censored} censored")
+    return " ".join(parts)
+
+
+def _pooled(samples: list[dict], key: str, last_flag: str):
+    vals, cens = [], []
+    for s in samples:
+        v = s[key]
+        vals.extend(v)
+        c = [False] * len(v)
+        if v and s[last_flag]:
+            c[-1] = True
+        cens.extend(c)
+    return np.asarray(vals, float), np.asarray(cens, bool)
+
+
+def extreme_estimates(samples: list[dict], durations, level: float = 0.95, completed=None) -> dict:
+    """Each method's estimate over each of ``durations`` [s] from the records' ``samples``
+    (``orchestrator.analysis.extreme_samples.extreme_sample``). ``completed`` flags the records that
+    ran to their end (default: those whose maximum is not censored); Rice uses those only.
+
+    Returns a flat dict: ``{method}_mpm_{D}s``, ``..._ci_lo``, ``..._ci_hi``, ``..._extrapolation``,
+    ``..._flag`` for each method and D, and the fits' parameters (``runs_n``, ``blocks_n``,
+    ``blocks_loc``, ``blocks_scale``, ``blocks_xi``, ``pot_threshold``, ``pot_n_exceed``, ``pot_sigma``, ``pot_xi``,
+    ``rice_n``). Estimates are in the response's units and sign; the fits' parameters are those of the
+    series the maxima were taken of (for a minimum, the negated series).
+    """
+    if not samples:
+        return {}
+    sign = samples[0]["sign"]
+    completed = [not s["maximum_censored"] for s in samples] if completed is None else list(completed)
+    window = float(np.median([s["window_s"] for s, ok in zip(samples, completed) if ok])) if any(completed) \
+        else float(np.median([s["window_s"] for s in samples]))
+    block = float(samples[0]["block_s"])
+    out: dict = {"window_s": window, "block_s": block}
+
+    def put(method, D, mpm, lo, hi, ratio, flag):
+        lo, hi = (lo, hi) if sign > 0 else (-hi, -lo)
+        k = f"{method}_mpm_{D:g}s"
+        out.update({k: sign * mpm, f"{k}_ci_lo": lo, f"{k}_ci_hi": hi, f"{k}_extrapolation": ratio,
+                    f"{k}_flag": flag})
+
+    maxima = np.array([s["maximum"] for s in samples], float)
+    mcens = np.array([s["maximum_censored"] for s in samples], bool)
+    fit = gumbel_fit(maxima, mcens)
+    out.update(runs_n=fit["n"], runs_n_censored=fit["n_censored"], runs_loc=fit["loc"], runs_scale=fit["scale"])
+    for D in durations:
+        e = mpm_interval(maxima, D / window, level, mcens)
+        put("runs", D, e["mpm"], e["ci_lo"], e["ci_hi"], e["ratio"], _flag(e["ratio"], e["n"], MIN_MAXIMA, e["n_censored"]))
+
+    bx, bc = _pooled(samples, "blocks", "blocks_censored_last")
+    fit = gev_fit(bx, bc)
+    out.update(blocks_n=fit["n"], blocks_n_censored=fit["n_censored"], blocks_loc=fit["loc"],
+               blocks_scale=fit["scale"], blocks_xi=fit["xi"])
+    for D in durations:
+        e = gev_mpm(bx, D / block, level, bc, fit=fit)
+        put("blocks", D, e["mpm"], e["ci_lo"], e["ci_hi"], e["ratio"],
+            _flag(e["ratio"], e["n"], MIN_MAXIMA, e["n_censored"]))
+
+    px, pc = _pooled(samples, "peaks", "peaks_censored_last")
+    total = float(sum(s["window_s"] for s in samples))
+    pot = pot_mpm(px, durations, total, pc, level)
+    out.update(pot_threshold=pot["threshold"], pot_n_exceed=pot["n_exceed"], pot_sigma=pot["sigma"],
+               pot_xi=pot["xi"], pot_rate_per_s=pot["rate_per_s"])
+    for D in durations:
+        mpm, lo, hi = pot["levels"][D]
+        ratio = D / total if total > 0 else math.nan
+        put("pot", D, mpm, lo, hi, ratio, _flag(ratio, pot["n_exceed"], MIN_EXCEEDANCES, int(np.count_nonzero(pc))))
+
+    ok = [s for s, c in zip(samples, completed) if c]
+    means, stds, tzs = (np.array([s[k] for s in ok], float) for k in ("mean", "std", "tz_s"))
+    out.update(rice_mean=float(np.mean(means)) if ok else math.nan,
+               rice_std=float(np.sqrt(np.mean(stds ** 2))) if ok else math.nan,
+               rice_tz_s=float(np.mean(tzs)) if ok else math.nan)
+    for D in durations:
+        mpm, lo, hi, n = rice_mpm_ensemble(means, stds, tzs, D, level)
+        put("rice", D, mpm, lo, hi, D / window, "" if n >= 2 else "too few records")
+        out["rice_n"] = n
+    return out
+
+
+def exceedance_laws(est: dict, block_s: float, x) -> dict:
+    """The exceedance probability ``P(max over block_s > x)`` under each fitted law, for the figure
+    that sets them against the empirical block maxima; ``x`` is a level of the series the maxima were
+    taken of (for a minimum, the negated series)."""
+    x = np.asarray(x, dtype=float)
+    laws = {}
+    if math.isfinite(est.get("runs_scale", math.nan)):
+        # the runs' Gumbel law carried to one block by max-stability
+        mu, b = est["runs_loc"] + est["runs_scale"] * math.log(block_s / est["window_s"]), est["runs_scale"]
+        laws["runs (Gumbel)"] = -np.expm1(-np.exp(-(x - mu) / b))
+    if math.isfinite(est.get("blocks_scale", math.nan)):
+        mu, b, xi = est["blocks_loc"], est["blocks_scale"], est["blocks_xi"]
+        t = np.exp(-(x - mu) / b) if abs(xi) < 1e-6 else np.clip(1 + xi * (x - mu) / b, 0, None) ** (-1 / xi)
+        laws["blocks (GEV)"] = -np.expm1(-t)
+    if math.isfinite(est.get("pot_xi", math.nan)):
+        u, s, xi, lam = est["pot_threshold"], est["pot_sigma"], est["pot_xi"], est["pot_rate_per_s"]
+        z = np.maximum(x - u, 0.0)
+        surv = np.exp(-z / s) if abs(xi) < 1e-6 else np.clip(1 + xi * z / s, 0, None) ** (-1 / xi)
+        laws["peaks over threshold (Pareto)"] = np.where(x >= u, -np.expm1(-lam * block_s * surv), np.nan)
+    if math.isfinite(est.get("rice_std", math.nan)) and est["rice_tz_s"] > 0:
+        m, s, tz = est["rice_mean"], est["rice_std"], est["rice_tz_s"]
+        up = block_s / tz * np.exp(-0.5 * ((x - m) / s) ** 2)
+        laws["Rayleigh/Rice"] = np.where(x >= m, -np.expm1(-up), np.nan)
+    return laws
