@@ -61,17 +61,17 @@ def main():
         ref_v = (sign * ref["mpm"], *sorted((sign * ref["ci_lo"], sign * ref["ci_hi"])))
         scale = 1e6 if unit == "N" else 1.0
         u = "MN" if unit == "N" else unit
-        print(f"\n{name} [{u}]: 3-hour maxima of the long runs: median {np.median(obs) / scale:.2f}, "
+        print(f"\n{name} [{u}]: 3-hour extremes of the long runs: median {np.median(obs) / scale:.2f}, "
               f"range {obs.min() / scale:.2f} to {obs.max() / scale:.2f}; their Gumbel mode "
               f"{ref_v[0] / scale:.2f} [{ref_v[1] / scale:.2f}, {ref_v[2] / scale:.2f}]")
-        print(f"  {'method':8s} {'3-h MPM':>9s} {'95 % interval':>20s}  {'long maxima beyond':>18s}  flag")
+        print(f"  {'method':8s} {'3-h MPM':>9s} {'95 % interval':>20s}  {'long extremes beyond':>20s}  flag")
         for m in METHODS:
             k = f"{name}_{m}_mpm_{D:g}s"
             v, lo, hi = st[f"{k}_{unit}"], st[f"{k}_ci_lo_{unit}"], st[f"{k}_ci_hi_{unit}"]
             beyond = np.mean(sign * obs > sign * v) if math.isfinite(v) else math.nan
             flag = st.get(f"{k}_flag")
             flag = "" if not isinstance(flag, str) else flag
-            print(f"  {m:8s} {v / scale:9.2f} [{lo / scale:8.2f}, {hi / scale:8.2f}]  {beyond:18.2f}  {flag}")
+            print(f"  {m:8s} {v / scale:9.2f} [{lo / scale:8.2f}, {hi / scale:8.2f}]  {beyond:20.2f}  {flag}")
             table.append((name, u, m, v / scale, lo / scale, hi / scale, beyond, ref_v[0] / scale,
                           ref_v[1] / scale, ref_v[2] / scale, obs / scale))
     if a.figure:
@@ -87,14 +87,14 @@ def plot(table, path: Path, a):
     for ax, name in zip(np.atleast_1d(axes), names):
         rows = [t for t in table if t[0] == name]
         obs = rows[0][10]
-        ax.axvspan(rows[0][8], rows[0][9], color="0.85", label="Gumbel mode of the long runs' maxima, 95 %")
-        ax.plot(obs, np.full(obs.size, -1), "k|", ms=12, label=f"{obs.size} long runs' 3-h maxima")
+        ax.axvspan(rows[0][8], rows[0][9], color="0.85", label="Gumbel mode of the long runs' extremes, 95 %")
+        ax.plot(obs, np.full(obs.size, -1), "k|", ms=12, label=f"{obs.size} long runs' 3-h extremes")
         for i, t in enumerate(rows):
             ax.errorbar(t[3], i, xerr=[[t[3] - t[4]], [t[5] - t[3]]], fmt="o", capsize=3)
         ax.set_yticks(range(-1, len(rows)), ["3-h runs"] + [t[2] for t in rows])
         ax.set_xlabel(f"{name.replace('_', ' ')}, 3 hours [{rows[0][1]}]")
         ax.grid(alpha=0.3)
-    np.atleast_1d(axes)[0].legend(fontsize=7, loc="lower left")
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"{a.case}: {a.short} runs of {a.short_duration:g} s predict the 3-hour extremes "
                  f"(95 % intervals)", fontsize=10)
     fig.tight_layout()

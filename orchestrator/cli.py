@@ -156,6 +156,26 @@ def _cmd_export_ssp(args) -> int:
     return 0
 
 
+def _cmd_show(args) -> int:
+    from orchestrator.app import toml_io
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.app.schema import SECTIONS
+    sc = load_scenario(args.scenario)
+    if args.annotated:
+        notes = {s: {p.name: "; ".join(x for x in (f"[{p.unit}]" if p.unit else "", p.description,
+                                                    f"allowed {p.describe()}" if p.describe() else "") if x)
+                     for p in ps} for s, ps in SECTIONS.items()}
+        text = (f"# {sc.name}: every key of a scenario, resolved from {sc.origin} (tlp-cosim show --annotated)\n\n"
+                + toml_io.annotated(sc.data, notes))
+    else:
+        text = toml_io.dumps(sc.data)
+    if args.out:
+        Path(args.out).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 def _cmd_schema(args) -> int:
     import json
 
@@ -169,6 +189,15 @@ def _cmd_schema(args) -> int:
     return 0
 
 
+def _version_text() -> str:
+    from importlib import metadata
+    try:
+        v = metadata.version("tlp-cosim")
+    except metadata.PackageNotFoundError:
+        v = "(not installed)"
+    return f"tlp-cosim {v}, FMU sources {_build.source_hash()[:12]}, Python {sys.version.split()[0]}"
+
+
 def make_parser() -> argparse.ArgumentParser:
     from orchestrator.engine.coupling import SCHEMES
     from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
@@ -176,6 +205,7 @@ def make_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="tlp-cosim",
         description="Co-simulation of a tension leg platform in random seas (FMI 2.0 components).")
+    p.add_argument("--version", action="version", version=_version_text())
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     b = sub.add_parser("build", help="build every FMU into one folder",
                        description="Build the waves, hull and tendon FMUs with pythonfmu.")
@@ -286,6 +316,15 @@ def make_parser() -> argparse.ArgumentParser:
                                     "with its type, range and default (orchestrator/app/schema.py).")
     sc.add_argument("--out", help="write it to this file instead of printing it")
     sc.set_defaults(func=_cmd_schema)
+
+    sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",
+                        description="Print the scenario as the run would see it: the preset or file with every "
+                                    "default filled in and every value checked. With --annotated, each key carries "
+                                    "its unit, meaning and range as a comment (a template for your own files).")
+    sh.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
+    sh.add_argument("--annotated", action="store_true", help="a comment with unit, meaning and range on every key")
+    sh.add_argument("--out", help="write to this file instead of the standard output")
+    sh.set_defaults(func=_cmd_show)
     return p
 
 

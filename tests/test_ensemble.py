@@ -141,7 +141,7 @@ def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():
                    "tension_min": extreme_sample(6e7 + 1e6 * x, 0.5, 60.0, sign=-1.0)}
             out.append({"case": "c", "tendon": "beam", "Hs_m": 9.0, "Tp_s": 0.0, "status": "completed",
                         "surge_m_std": r.normal(2.0, 0.3), "pitch_rad_std": 0.01, "tension_N_std": 1e5,
-                        "tendon282_m_std": 1.0, "extremes": ext})
+                        "tendon_probe_m_std": 1.0, "extremes": ext})
         return out
     widths = []
     for n in (10, 40, 160):

@@ -74,3 +74,32 @@ def test_waves_fmu_alone_gives_the_wave_field_of_the_physics(fmu):
     for col, x in (("station[1].u", 470.0), ("station[3].u", 282.0)):
         u = np.array([wf.kinematics(np.array([x]), np.array([0.0]), tt).u[0] for tt in t])
         np.testing.assert_allclose(r[col][10:], u, rtol=1e-9, atol=1e-12)
+
+
+def test_every_fmu_has_a_default_experiment_and_its_parameters_declared_ranges(fmu):
+    """A plain `fmpy simulate` runs one minute at 0.05 s (not fmpy's 1 s); every parameter declared
+    with a numeric range carries it as min/max, so an importer's dialog can refuse a bad value."""
+    from fmpy import read_model_description
+
+    from fmus.common.parameters import declared
+    from fmus.waves.sea_parameters import SEA_PARAMETERS
+    for name, props, prefix in (("hull", declared(HullProperties, fmi_only=True), ""),
+                                ("beam", declared(TendonProperties, fmi_only=True), ""),
+                                ("waves", SEA_PARAMETERS, ""), ("hull", SEA_PARAMETERS, "waves_")):
+        md = read_model_description(fmu(name))
+        ex = md.defaultExperiment
+        assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (0.0, 60.0, 0.05)
+        by_name = {v.name: v for v in md.modelVariables}
+        checked = 0
+        for p in props:
+            if p.kind not in (int, float) or prefix + p.name not in by_name:
+                continue
+            v = by_name[prefix + p.name]
+            for bound, attr in ((p.lo, "min"), (p.hi, "max")):
+                got = getattr(v, attr)
+                if isinstance(bound, (int, float)):
+                    assert got is not None and float(got) == pytest.approx(float(bound)), (name, p.name, attr)
+                    checked += 1
+                else:
+                    assert got is None, (name, p.name, attr)     # a bound naming another parameter
+        assert checked >= 4, name

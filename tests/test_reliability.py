@@ -158,6 +158,20 @@ def test_an_ensemble_rerun_with_other_settings_reuses_nothing_and_retries_failur
         assert row["transient_s"] == 3.0
         if row["status"] == "completed":
             assert row["window_s"] == pytest.approx(11.0 - 3.0, abs=0.2)
+    # another block: the extremes' blocks are cut again from the kept series; the failed run's last
+    # block is a lower bound
+    info = run_ensemble(longer, out, workers=1, transient=3.0, fmu_dir=fmu_dir, log=quiet, retry_failed=False,
+                        block=2.0)
+    assert (info["ran"], info["resummarised"], info["block_s"]) == (0, 2, 2.0)
+    for r in longer:
+        row = json.loads((out / "runs" / r.folder / "summary.json").read_text())
+        e = row["extremes"]["surge_max"]
+        assert row["block_s"] == e["block_s"] == 2.0
+        if row["status"] == "completed":
+            assert len(e["blocks"]) == 4 and not e["blocks_censored_last"]
+            assert max(e["blocks"]) == e["maximum"] == pytest.approx(row["surge_m_max"])
+        else:
+            assert e["blocks_censored_last"] and e["maximum_censored"]
 
 
 @pytest.mark.slow

@@ -32,7 +32,8 @@ import math
 import traceback
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import (Boolean, DefaultExperiment, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer,
+                       Real, String)
 from pythonfmu.enums import Fmi2Status
 from xml.etree.ElementTree import Element, SubElement
 
@@ -197,10 +198,16 @@ def _where(exc: BaseException) -> str:
     return f"at {f.filename.rsplit('/', 1)[-1]}:{f.lineno} in {f.name}"
 
 
+DEFAULT_EXPERIMENT = DefaultExperiment(start_time=0.0, stop_time=60.0, step_size=0.05)
+"""What a plain ``fmpy simulate`` (or any importer that reads DefaultExperiment) runs: one minute at the
+project's default macro step of 0.05 s, instead of fmpy's 1 s."""
+
+
 class TlpSlave(Fmi2Slave):
     """Base of the project's FMU slaves: declare variables with units, map arrays, report errors."""
 
     log_categories = dict(Fmi2Slave.log_categories)
+    default_experiment = DEFAULT_EXPERIMENT
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -212,6 +219,7 @@ class TlpSlave(Fmi2Slave):
         self._fixed_vrs: frozenset | None = None
         super().__init__(**kwargs)
         self._units: dict[str, str] = {}
+        self._bounds: dict[str, tuple] = {}         # name -> (min, max) written to the model description
         # value reference -> (attribute, index or None for a scalar attribute)
         self._slots: dict[int, tuple[str, int | None]] = {}
         self._settable: set[int] = set()
@@ -240,9 +248,14 @@ class TlpSlave(Fmi2Slave):
         if unit:
             self._units[name] = unit
 
-    def parameter(self, name, value, unit, description, kind=float):
-        """A fixed parameter stored as attribute ``name``; kind float, int, bool or str."""
+    def parameter(self, name, value, unit, description, kind=float, lo=None, hi=None):
+        """A fixed parameter stored as attribute ``name``; kind float, int, bool or str. Numeric ``lo`` and
+        ``hi`` become the variable's ``min`` and ``max`` (inclusive in FMI: an open bound is still
+        refused by the model's own check)."""
         setattr(self, name, value)
+        if kind in (int, float) and (isinstance(lo, (int, float)) or isinstance(hi, (int, float))):
+            self._bounds[name] = (lo if isinstance(lo, (int, float)) else None,
+                                  hi if isinstance(hi, (int, float)) else None)
         if kind is bool:
             self.register_variable(Boolean(name, causality=Fmi2Causality.parameter,
                                            variability=Fmi2Variability.fixed, description=description))
@@ -539,12 +552,19 @@ class TlpSlave(Fmi2Slave):
     # ------------------------------------------------------------- XML
     def to_xml(self, model_options=dict()) -> Element:
         root = super().to_xml(model_options)
-        if not self._units:
-            return root
         for sv in root.find("ModelVariables"):
-            unit = self._units.get(sv.get("name"))
+            name = sv.get("name")
+            unit = self._units.get(name)
             if unit:
                 sv.find("Real").set("unit", unit)
+            if name in self._bounds:
+                el = sv.find("Real")
+                el = sv.find("Integer") if el is None else el
+                for attr, b in zip(("min", "max"), self._bounds[name]):
+                    if b is not None and el is not None:
+                        el.set(attr, f"{b:.16g}" if isinstance(b, float) else str(int(b)))
+        if not self._units:
+            return root
         defs = Element("UnitDefinitions")
         for unit in sorted(set(self._units.values())):
             u = SubElement(defs, "Unit", name=unit)

@@ -106,4 +106,4 @@ def declare_on(slave, parameters, prefix: str = "", what: str = "") -> None:
     for p in parameters:
         rng = p.describe()
         slave.parameter(prefix + p.name, p.default, p.unit,
-                        what + p.description + (f"; allowed {rng}" if rng else ""), p.kind)
+                        what + p.description + (f"; allowed {rng}" if rng else ""), p.kind, lo=p.lo, hi=p.hi)

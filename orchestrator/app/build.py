@@ -70,6 +70,11 @@ FMU_SPECS = (
 )
 
 
+FMU_INTROS = FMUS_DIR / "documentation"
+"""``<fmu>.html``: the "What it models" section of each FMU's documentation (package data, so that a
+non-editable install builds FMUs with their whole documentation)."""
+
+
 def available_specs():
     """The FMUs whose adapter script exists in this checkout."""
     return [s for s in FMU_SPECS if (FMUS_DIR / s.script).is_file()]
@@ -78,8 +83,7 @@ def available_specs():
 def source_hash() -> str:
     """SHA-256 over every source file of the ``fmus`` package and the FMUs' documentation intros."""
     h = hashlib.sha256()
-    docs = FMUS_DIR.parent / "docs" / "fmus"
-    for f in sorted(FMUS_DIR.rglob("*.py")) + sorted(docs.rglob("*.html")):
+    for f in sorted(FMUS_DIR.rglob("*.py")) + sorted(FMU_INTROS.glob("*.html")):
         h.update(str(f.relative_to(FMUS_DIR.parent)).encode())
         h.update(f.read_bytes())
     return h.hexdigest()
@@ -272,7 +276,6 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:
     built = {}
-    doc_root = FMUS_DIR.parent / "docs" / "fmus"
     for spec in available_specs():
         if only and spec.name not in only:
             continue
@@ -290,8 +293,7 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
         with tempfile.TemporaryDirectory(prefix=".building-", dir=out) as private:
             path = Path(FmuBuilder.build_FMU(script, dest=Path(private) / final.name, project_files=[pkg],
                                              newargs=spec.init_args(config), **_FMU_OPTIONS))
-            intro = doc_root / spec.name / "intro.html"
-            add_documentation(path, intro.read_text() if intro.is_file() else "")
+            add_documentation(path, (FMU_INTROS / f"{spec.name}.html").read_text())
             os.replace(path, final)
         built[spec.name] = final
         log(f"built {spec.name:8s} -> {final}")

@@ -13,7 +13,7 @@ import functools
 import hashlib
 import json
 import math
-import tomllib
+from orchestrator.app import toml_io
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -81,8 +81,8 @@ def _read(source: str) -> tuple[dict, str]:
         raise ScenarioError(f"unknown scenario {_short(source)}: give a preset ({', '.join(preset_names())}) "
                             "or a .toml file")
     try:
-        return tomllib.loads(text), origin
-    except tomllib.TOMLDecodeError as exc:
+        return toml_io.loads(text), origin
+    except toml_io.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: malformed TOML: {exc}") from None
 
 

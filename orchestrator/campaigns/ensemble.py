@@ -40,15 +40,17 @@ from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates
 from orchestrator.analysis.extreme_samples import block_length, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
 from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
+from orchestrator.engine.outputs import probe_column
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
            "gumbel_fit", "SUMMARY_COLUMNS", "SetupError", "MAX_REALISATIONS"]
 
 # the responses summarised per realisation: column, short name
+# (None: the tendon's probe column, named after the scenario's probe height, orchestrator/engine/outputs.py)
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
-             ("tendon_surge_282m_m", "tendon282_m")]
+             (None, "tendon_probe_m")]
 SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
-                    "wall_time_s", "worker", "window_s", "transient_s", "block_s"]
+                    "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
 # the extremes estimated across realisations: name, column, sign (-1: a minimum), unit
@@ -158,6 +160,7 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
            "message": " ".join(res.message.split())[:500], "end_time_s": res.end_time,
            "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0,
            "transient_s": transient, "block_s": float(analysis["block_s"]), "analysis": dict(analysis),
+           "probe_height_m": float(sc["tendon"]["probe_height"]),
            "extremes": {}}
     for _, n in RESPONSES:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
@@ -171,6 +174,7 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                 dt = float(np.median(np.diff(d["time_s"])))
                 row["window_s"] = float(d["time_s"][sel][-1] - d["time_s"][sel][0])
                 for col, n in RESPONSES:
+                    col = col or probe_column(sc["tendon"]["probe_height"])
                     st = response_statistics(d[col][sel], dt, segment_s=min(100.0, row["window_s"]))
                     row.update({f"{n}_mean": st.mean, f"{n}_std": st.std, f"{n}_min": st.minimum,
                                 f"{n}_max": st.maximum, f"{n}_maxabs_dev": st.max_abs_deviation})
@@ -316,7 +320,7 @@ def _done(out: Path, r: Realisation) -> dict | None:
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
 
 
-ANALYSIS_VERSION = 2
+ANALYSIS_VERSION = 3
 """Raised when what a summary holds changes: a rerun then summarises the kept runs again."""
 
 

@@ -13,7 +13,7 @@ import copy
 import json
 import multiprocessing
 import time
-import tomllib
+from orchestrator.app import toml_io
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -63,13 +63,13 @@ def _read_study(source: str) -> tuple[dict, str]:
     path = Path(source)
     names = sorted(p.name[:-5] for p in resources.files("orchestrator.campaigns.studies").iterdir() if p.name.endswith(".toml"))
     if source in names:
-        return tomllib.loads(resources.files("orchestrator.campaigns.studies").joinpath(f"{source}.toml").read_text()), \
+        return toml_io.loads(resources.files("orchestrator.campaigns.studies").joinpath(f"{source}.toml").read_text()), \
             f"study {source}"
     if not path.is_file():
         raise ScenarioError(f"unknown study {source!r}: give one of ({', '.join(names)}) or a .toml file")
     try:
-        return tomllib.loads(path.read_text()), str(path)
-    except tomllib.TOMLDecodeError as exc:
+        return toml_io.loads(path.read_text()), str(path)
+    except toml_io.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
 
 

@@ -10,7 +10,7 @@ them into links the run loop transfers with one FMI call per side.
 """
 from __future__ import annotations
 
-import tomllib
+from orchestrator.app import toml_io
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -35,7 +35,7 @@ class InterfaceError(ValueError):
 
 
 def load_system_description() -> dict:
-    return tomllib.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
+    return toml_io.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
 
 
 def expand_connections(sc, n_nodes: int, n_strips: int, jacobi: bool = False) -> list[tuple[str, str]]:
