@@ -19,13 +19,41 @@ def _cmd_build(args) -> int:
     return 0
 
 
+SPECTRA = ("pierson-moskowitz", "jonswap")
+
+
+def _gamma(text):
+    """--gamma: a number, or auto (0: the DNV-RP-C205 / IEC 61400-3 value for Hs and Tp)."""
+    if text is None:
+        return None
+    if str(text).lower() == "auto":
+        return 0.0
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"--gamma {text!r}: a number in [1, 20], or auto") from None
+
+
+def _add_sea_options(p, tp: bool = True) -> None:
+    """The sea-state options that run, ensemble and export-ssp share."""
+    p.add_argument("--spectrum", choices=SPECTRA, help="wave spectrum (default: the scenario's)")
+    if tp:
+        p.add_argument("--tp", type=float, help="JONSWAP peak period [s] (0: the PM peak of the same Hs)")
+    p.add_argument("--gamma", help="JONSWAP peak enhancement in [1, 20], or auto: the DNV-RP-C205 / IEC 61400-3 "
+                                   "value for Hs and Tp (default: the scenario's, 3.3)")
+
+
+def _sea_overrides(args, tp: bool = True) -> dict:
+    return {"spectrum": args.spectrum, "gamma": _gamma(args.gamma), **({"Tp": args.tp} if tp else {})}
+
+
 def _cmd_run(args) -> int:
     from orchestrator.app.runner import default_out_dir, run_scenario
     from orchestrator.app.scenario import load_scenario, step_warnings
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon},
-        "waves": {"Hs": args.hs, "seed": args.seed},
+        "waves": {"Hs": args.hs, "seed": args.seed, **_sea_overrides(args)},
         "run": {"forcing": args.forcing, "duration": args.duration, "macro_step": args.dt,
                 "output_interval": args.output_interval, "coupling": args.coupling,
                 "coupling_iterations": args.iterations, "initial_offset": args.offset,
@@ -96,7 +124,7 @@ def _cmd_ensemble(args) -> int:
     from orchestrator.app.scenario import load_scenario
 
     base = load_scenario(args.scenario).with_overrides({
-        "tendon": {"model": args.tendon},
+        "tendon": {"model": args.tendon}, "waves": _sea_overrides(args, tp=False),
         "run": {"duration": args.duration, "forcing": args.forcing, "macro_step": args.dt},
         "build": {"tendon_nodes": args.nodes}})
     seeds = parse_list(args.seeds, int, "--seeds")
@@ -142,7 +170,7 @@ def _cmd_export_ssp(args) -> int:
     from orchestrator.export.ssp import export_ssp
 
     sc = load_scenario(args.scenario).with_overrides({
-        "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
+        "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed, **_sea_overrides(args)},
         "run": {"forcing": args.forcing, "duration": args.duration, "initial_offset": args.offset},
         "build": {"tendon_nodes": args.nodes}})
     if not 0 < args.dt <= 1.0:
@@ -224,6 +252,7 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--forcing", choices=FORCING,
                    help="none: free vibration from --offset; hull: waves on the hull only; all: hull and tendon")
     r.add_argument("--hs", type=float, help="significant wave height [m]")
+    _add_sea_options(r)
     r.add_argument("--seed", type=int, help="seed of the random phases")
     r.add_argument("--duration", type=float, help="simulated time [s]")
     r.add_argument("--dt", type=float, help="macro (communication) step [s]")
@@ -274,6 +303,7 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--seeds", required=True, help="seeds, e.g. 1-20 or 1,4,9")
     e.add_argument("--hs", help="significant wave heights [m], e.g. 6,9 (default: the scenario's)")
     e.add_argument("--tp", help="peak periods [s] for JONSWAP, e.g. 12,14 (default: the scenario's)")
+    _add_sea_options(e, tp=False)
     e.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
     e.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
     e.add_argument("--duration", type=float, help="simulated time per realisation [s]")
@@ -303,6 +333,7 @@ def make_parser() -> argparse.ArgumentParser:
     x.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
     x.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
     x.add_argument("--hs", type=float, help="significant wave height [m]")
+    _add_sea_options(x)
     x.add_argument("--seed", type=int, help="seed of the random phases")
     x.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
     x.add_argument("--duration", type=float, help="stop time written as the default experiment [s]")

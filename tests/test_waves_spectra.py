@@ -8,7 +8,7 @@ from scipy.integrate import quad
 from fmus.common.checks import ParameterError
 from fmus.waves.dispersion import wave_number
 from fmus.waves.spectra import Jonswap, PiersonMoskowitz
-from fmus.waves.wave_field import WaveField
+from fmus.waves.wave_field import WaveField, make_spectrum
 
 G = 9.81
 
@@ -105,3 +105,36 @@ def test_bad_parameters_name_parameter_value_and_range(kwargs, name):
 def test_bad_hs_refused():
     with pytest.raises(ParameterError, match=r"Hs = -1.0 m is out of range: allowed \(0, inf\)"):
         PiersonMoskowitz(-1.0)
+
+
+def test_the_dnv_default_gamma_follows_its_three_branches_continuously():
+    """DNV-RP-C205 3.5.5: 5 up to Tp / sqrt(Hs) = 3.6, exp(5.75 - 1.15 r) between, 1 from 5 on; the
+    middle branch meets both ends to 0.1 % (exp(1.61) = 5.003 at 3.6, exp(0) = 1 at 5)."""
+    from fmus.waves.spectra import dnv_gamma
+    assert dnv_gamma(9.0, 3.6 * 3.0) == 5.0 and dnv_gamma(4.0, 5.0 * 2.0) == 1.0
+    assert dnv_gamma(9.0, 3.6 * 3.0 + 1e-9) == pytest.approx(5.0, rel=1e-3)
+    assert dnv_gamma(4.0, 10.0 - 1e-9) == pytest.approx(1.0, rel=1e-6)
+    assert dnv_gamma(9.0, 12.0) == pytest.approx(math.exp(5.75 - 1.15 * 4.0))
+    s = make_spectrum("jonswap", 9.0, 12.0, 0.0)
+    assert s.gamma == pytest.approx(math.exp(5.75 - 1.15 * 4.0))
+
+
+@pytest.mark.parametrize("args, name", [(("pierson-moskowitz", 9.0, 12.0), "Tp"),
+                                        (("pierson-moskowitz", 9.0, 0.0, 2.0), "gamma"),
+                                        (("jonswap", 9.0, 12.0, 0.5), "gamma")])
+def test_a_setting_the_spectrum_would_ignore_is_refused(args, name):
+    from fmus.common.checks import ParameterError
+    with pytest.raises(ParameterError) as e:
+        make_spectrum(*args)
+    assert e.value.name == name
+
+
+def test_every_command_takes_the_sea_state_options():
+    from orchestrator.cli import main, make_parser
+    p = make_parser()
+    for cmd in (["run", "case1"], ["export-ssp", "case1"], ["ensemble", "case1", "--seeds", "1"]):
+        a = p.parse_args(cmd + ["--spectrum", "jonswap", "--gamma", "auto"])
+        assert (a.spectrum, a.gamma) == ("jonswap", "auto")
+    assert main(["run", "case1", "--tp", "12", "--duration", "1"]) == 2       # PM has no Tp: refused, not ignored
+    assert main(["run", "case1", "--spectrum", "jonswap", "--tp", "-1", "--duration", "1"]) == 2
+    assert main(["run", "case1", "--spectrum", "jonswap", "--gamma", "x", "--duration", "1"]) == 2

@@ -19,7 +19,8 @@ SEA_PARAMETERS = (
               choices=("pierson-moskowitz", "jonswap")),
     Parameter("Hs", 9.0, "m", "Significant wave height; 0 gives calm water", float, 0.0, 30.0),
     Parameter("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs", float, 0.0, 40.0),
-    Parameter("gamma", 3.3, "", "JONSWAP peak-enhancement factor", float, 1.0, 20.0),
+    Parameter("gamma", 3.3, "", "JONSWAP peak-enhancement factor, in [1, 20]; 0 takes the DNV-RP-C205 / "
+              "IEC 61400-3 value for Hs and Tp", float, 0.0, 20.0),
     Parameter("n_components", 200, "", "Number of Borgman components N", int, 1, 20000),
     Parameter("omega_max", 2 * math.pi, "rad/s", "Terminal frequency F of the spectrum", float, 0.0, 100.0,
               lo_open=True),

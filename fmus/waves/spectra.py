@@ -17,7 +17,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from fmus.common.checks import check_range
 
-__all__ = ["PiersonMoskowitz", "Jonswap", "GRAVITY"]
+__all__ = ["PiersonMoskowitz", "Jonswap", "GRAVITY", "dnv_gamma"]
 
 GRAVITY = 9.81
 """Default gravitational acceleration [m/s^2]; the paper's derived values use 9.81."""
@@ -87,6 +87,17 @@ class PiersonMoskowitz(_GeneralisedPM):
 
     def __repr__(self):
         return f"PiersonMoskowitz(Hs={self.Hs:g})"
+
+
+def dnv_gamma(Hs: float, Tp: float) -> float:
+    """The JONSWAP peak enhancement that DNV-RP-C205 (section 3.5.5) and IEC 61400-3 take when none is
+    given: 5 for ``Tp / sqrt(Hs) <= 3.6``, ``exp(5.75 - 1.15 Tp / sqrt(Hs))`` up to 5, then 1 (s, m)."""
+    r = Tp / math.sqrt(Hs)
+    if r <= 3.6:
+        return 5.0
+    if r < 5.0:
+        return math.exp(5.75 - 1.15 * r)
+    return 1.0
 
 
 class Jonswap:

@@ -21,7 +21,7 @@ from fmus.common.checks import ParameterError, check_choice, check_int, check_ra
 from fmus.common.jit import kernel
 from fmus.waves.current import add_current
 from fmus.waves.dispersion import wave_number
-from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz
+from fmus.waves.spectra import GRAVITY, Jonswap, PiersonMoskowitz, dnv_gamma
 
 __all__ = ["WaveField", "Kinematics", "phases_from_seed", "make_spectrum", "kinematics_kernel", "elevation_kernel",
            "STRETCHING_MODES", "FREQUENCY_RULES"]
@@ -73,13 +73,27 @@ def make_spectrum(kind: str, Hs: float, Tp: float = 0.0, gamma: float = 3.3, g: 
     """A spectrum by name: ``pierson-moskowitz`` (Hs only) or ``jonswap`` (Hs, Tp, gamma).
 
     For JONSWAP, ``Tp = 0`` takes the peak period of the paper's PM spectrum
-    of the same Hs, so that ``jonswap`` with gamma = 1 is the PM shape.
+    of the same Hs, so that ``jonswap`` with gamma = 1 is the PM shape, and
+    ``gamma = 0`` takes the DNV-RP-C205 / IEC 61400-3 value for Hs and Tp
+    (:func:`~fmus.waves.spectra.dnv_gamma`). Pierson-Moskowitz has neither: a
+    Tp or gamma other than their defaults (0 and 3.3) given with it is refused
+    (it would be ignored).
     """
     kind = check_choice("spectrum", kind, ("pierson-moskowitz", "jonswap"))
     if kind == "pierson-moskowitz":
+        if Tp != 0.0:
+            raise ParameterError("Tp", Tp, "0 with spectrum = pierson-moskowitz, whose peak follows from Hs; "
+                                 "a peak period needs spectrum = jonswap", "s", "applies to jonswap only")
+        if gamma not in (3.3, 0.0):
+            raise ParameterError("gamma", gamma, "3.3 (unused) with spectrum = pierson-moskowitz; a peak "
+                                 "enhancement needs spectrum = jonswap", "", "applies to jonswap only")
         return PiersonMoskowitz(Hs, g=g)
     if Tp == 0.0:
         Tp = 2 * math.pi / PiersonMoskowitz(Hs, g=g).peak_frequency
+    if gamma == 0.0:
+        gamma = dnv_gamma(Hs, Tp)
+    elif gamma < 1.0:
+        raise ParameterError("gamma", gamma, "0 (the DNV-RP-C205 / IEC 61400-3 value for Hs and Tp) or [1, 20]")
     return Jonswap(Hs, Tp, gamma)
 
 

@@ -10,7 +10,10 @@ them into links the run loop transfers with one FMI call per side.
 """
 from __future__ import annotations
 
-from orchestrator.app import toml_io
+try:                      # the engine imports nothing of the app (docs/architecture.md): its own backport import
+    import tomllib
+except ModuleNotFoundError:          # Python 3.10
+    import tomli as tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -35,7 +38,7 @@ class InterfaceError(ValueError):
 
 
 def load_system_description() -> dict:
-    return toml_io.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
+    return tomllib.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
 
 
 def expand_connections(sc, n_nodes: int, n_strips: int, jacobi: bool = False) -> list[tuple[str, str]]:
