@@ -48,14 +48,16 @@ def _sea_overrides(args, tp: bool = True) -> dict:
 
 
 def _cmd_run(args) -> int:
-    from orchestrator.app.runner import default_out_dir, run_scenario
+    from orchestrator.app import api
+    from orchestrator.app.runner import default_out_dir
     from orchestrator.app.scenario import load_scenario, step_warnings
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon},
         "waves": {"Hs": args.hs, "seed": args.seed, **_sea_overrides(args)},
         "run": {"forcing": args.forcing, "duration": args.duration, "macro_step": args.dt,
-                "output_interval": args.output_interval, "coupling": args.coupling,
+                "output_interval": args.output_interval, "shape_interval": args.shape_interval,
+                "coupling": args.coupling,
                 "coupling_iterations": args.iterations, "initial_offset": args.offset,
                 "wave_evaluation": args.wave_evaluation},
         "build": {"tendon_nodes": args.nodes, "hull_strips": args.strips},
@@ -63,15 +65,25 @@ def _cmd_run(args) -> int:
     for w in step_warnings(sc):
         print(f"tlp-cosim run: warning: {w}", file=sys.stderr)
     out = args.out or default_out_dir(sc, args.solver)
-    res = run_scenario(sc, out, solver=args.solver, fmu_dir=args.fmu_dir, progress=not args.quiet,
-                       log=(lambda *a: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
+    res = api.run(sc, out, overwrite=args.overwrite, solver=args.solver, fmu_dir=args.fmu_dir,
+                  progress=not args.quiet, figure=not args.no_figure,
+                  log=(lambda *a: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     if res.status != "completed":
-        kept = f"results up to t = {res.end_time:g} s kept in {out}" if res.end_time > 0 else \
+        kept = f"results up to t = {res.end_time_s:g} s kept in {out}" if res.end_time_s > 0 else \
             f"no step completed; run.json in {out}"
         print(f"tlp-cosim run: {' '.join(res.message.split())}; {kept}", file=sys.stderr)
         return EXIT_INTERRUPTED if res.status == "interrupted" else EXIT_FAILED_RUN
-    print(f"{sc.name}: {res.end_time:g} s simulated in {res.wall_time:.1f} s wall "
-          f"({res.end_time / max(res.wall_time, 1e-9):.1f} sim-s/s); results in {out}")
+    wall = float(res.run_json["wall_time_s"])
+    print(f"{sc.name}: {res.end_time_s:g} s simulated in {wall:.1f} s wall "
+          f"({res.end_time_s / max(wall, 1e-9):.1f} sim-s/s); results in {out}")
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    from orchestrator.app.api import open_results
+    res = open_results(args.folder)
+    path = res.plot(args.out)
+    print(f"{path}: {res.scenario.name}, {res.status} at t = {res.end_time_s:g} s")
     return 0
 
 
@@ -257,6 +269,8 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, help="simulated time [s]")
     r.add_argument("--dt", type=float, help="macro (communication) step [s]")
     r.add_argument("--output-interval", type=float, help="time between written rows [s]")
+    r.add_argument("--shape-interval", type=float,
+                   help="time between snapshots of every tendon node (tendon_shape.csv, results.nc) [s]; 0: none")
     r.add_argument("--nodes", type=int, help="tendon nodes (FMUs are built for it on first use)")
     r.add_argument("--strips", type=int, help="hull strips (FMUs are built for it on first use)")
     r.add_argument("--coupling", choices=SCHEMES,
@@ -271,6 +285,9 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
     r.add_argument("--out", help="result folder (default: results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace the results of another run in --out (refused otherwise)")
+    r.add_argument("--no-figure", action="store_true", help="do not draw summary.png")
     r.set_defaults(func=_cmd_run)
 
     m = sub.add_parser("modes", help="natural frequencies and mode shapes about the static equilibrium",
@@ -347,6 +364,13 @@ def make_parser() -> argparse.ArgumentParser:
                                     "with its type, range and default (orchestrator/app/schema.py).")
     sc.add_argument("--out", help="write it to this file instead of printing it")
     sc.set_defaults(func=_cmd_schema)
+
+    pl = sub.add_parser("plot", help="draw a result folder's summary figure again",
+                        description="Draw summary.png (surge, pitch, top tension and wave elevation with their "
+                                    "PSDs) from a result folder written by tlp-cosim run.")
+    pl.add_argument("folder", help="a result folder (with run.json and timeseries.csv)")
+    pl.add_argument("--out", help="the figure's file (default: FOLDER/summary.png; .png, .pdf or .svg)")
+    pl.set_defaults(func=_cmd_plot)
 
     sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",
                         description="Print the scenario as the run would see it: the preset or file with every "

@@ -13,7 +13,7 @@ from fmus.tendon.beam import BeamTendon
 from fmus.tendon.properties import TendonProperties
 from fmus.waves.wave_field import WaveField, make_spectrum
 
-EXAMPLES = Path(__file__).parents[1] / "examples" / "fmus"
+EXAMPLES = Path(__file__).parents[1] / "examples" / "fmu-inputs"
 
 
 @pytest.fixture(scope="module")

@@ -19,15 +19,25 @@ __all__ = ["ensure_fmus", "run_scenario", "default_out_dir", "fmu_paths", "check
 
 
 
-def build_dir_for(config: _build.BuildConfig, base: Path = Path("build")) -> Path:
+def fmu_cache_dir() -> Path:
+    """Where runs keep the FMUs they build, whatever the working folder: ``fmus/`` in the user's
+    tlp-cosim cache (``$TLP_COSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/tlp-cosim``, else
+    ``~/.cache/tlp-cosim``, as for the compiled kernels), one folder per version of the sources."""
+    from fmus.common.jit import cache_root
+    return cache_root() / "fmus" / _build.source_hash()[:12]
+
+
+def build_dir_for(config: _build.BuildConfig, base: Path | None = None) -> Path:
+    base = fmu_cache_dir() if base is None else Path(base)
     if config == _build.BuildConfig():
         return base / "fmus"
     return base / f"fmus-n{config.tendon_nodes}-s{config.hull_strips}"
 
 
-def ensure_fmus(config: _build.BuildConfig, base: Path = Path("build"), log=print) -> Path:
-    """The folder of FMUs built for ``config``; (re)built when missing or older than the sources."""
-    out = build_dir_for(config, Path(base))
+def ensure_fmus(config: _build.BuildConfig, base: Path | None = None, log=print) -> Path:
+    """The folder of FMUs built for ``config`` under ``base`` (default: :func:`fmu_cache_dir`); (re)built
+    when missing or older than the sources."""
+    out = build_dir_for(config, base)
     if _build.needs_build(out, config):
         log(f"building FMUs for {config.tendon_nodes} tendon nodes and {config.hull_strips} hull strips in {out}")
         _build.build_all(out, config, log=log)
@@ -138,7 +148,7 @@ def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | 
 
 
 def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress: bool = True,
-                 build_base: Path = Path("build"), log=print) -> RunResult:
+                 build_base: Path | None = None, log=print) -> RunResult:
     """Run ``sc`` with ``solver`` ('cosim' or 'monolithic'); write to ``out_dir`` (None: nothing written)."""
     out = Path(out_dir) if out_dir is not None else None
     if solver not in ("cosim", "monolithic"):

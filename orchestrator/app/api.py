@@ -1,0 +1,191 @@
+"""The Python API: what a notebook user reaches for. ``tlp-cosim run`` is a thin layer over it.
+
+    import orchestrator as tlp
+
+    sc = tlp.scenario("case1", waves={"Hs": 6.0}, run={"duration": 200.0})
+    res = tlp.run(sc, "results/case1-hs6")          # or tlp.run("case1", ...)
+    res.timeseries                                   # pandas DataFrame, index time_s, SI columns
+    res.dataset                                      # xarray Dataset: units, tendon nodes, scenario
+    res.plot()                                       # the summary figure (matplotlib Figure file)
+    res.status, res.message, res.scenario, res.diagnostics
+
+    tlp.open_results("results/case1-hs6")            # the same object from a folder written earlier
+    tlp.run_many([sc1, sc2], "results/batch")        # several, one folder each
+
+Every run writes ``timeseries.csv``, ``run.json``, ``results.nc`` (orchestrator.app.result_dataset)
+and ``summary.png`` (orchestrator.app.run_figure) into its folder. A folder that holds a run of
+another scenario is not overwritten unless ``overwrite=True``.
+"""
+from __future__ import annotations
+
+import json
+import math
+from functools import cached_property
+from pathlib import Path
+
+from orchestrator.app.runner import OutDirError, default_out_dir, run_scenario
+from orchestrator.app.scenario import Scenario, load_scenario, scenario_from_data
+
+__all__ = ["scenario", "run", "run_many", "open_results", "Results", "check_out_dir"]
+
+OUR_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json", "results.nc", "summary.png")
+
+
+def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
+    """A resolved scenario: a preset name, a TOML file, a dict ({section: {key: value}}) or a Scenario,
+    with ``sections`` ({key: value} per section, e.g. ``waves={"Hs": 6}``) laid over it; every value
+    checked as for the command line."""
+    if isinstance(source, Scenario):
+        sc = source
+    elif isinstance(source, dict):
+        sc = scenario_from_data(source, "dict")
+    else:
+        sc = load_scenario(str(source))
+    if not sections:
+        return sc
+    data = {s: dict(v) for s, v in sc.data.items()}
+    for s, values in sections.items():
+        if s not in data:
+            raise ValueError(f"unknown section {s!r}: allowed {', '.join(data)}")
+        data[s].update(values)
+    return scenario_from_data(data, sc.origin)
+
+
+def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False) -> None:
+    """Refuse a result folder that holds something other than a run of this same scenario (another
+    scenario's results, or files that are not ours), unless ``overwrite``: no run silently replaces
+    another. A rerun of the same scenario into its folder is allowed (it writes the same results)."""
+    out = Path(out)
+    if overwrite or not out.exists():
+        return
+    if not out.is_dir():
+        raise OutDirError(f"result folder {out}: is a file")
+    present = [p.name for p in out.iterdir() if not p.name.startswith(".")]
+    if not present:
+        return
+    foreign = [n for n in present if n not in OUR_FILES]
+    if foreign:
+        raise OutDirError(f"result folder {out}: holds files that are not a run's ({', '.join(sorted(foreign)[:3])}"
+                          f"{' ...' if len(foreign) > 3 else ''}): give another folder, or overwrite")
+    try:
+        previous = json.loads((out / "run.json").read_text()).get("scenario_sha256")
+    except (OSError, ValueError):
+        previous = None
+    if previous != sc.identity():
+        raise OutDirError(f"result folder {out}: holds the results of another run (other scenario settings): "
+                          f"give another folder, or --overwrite (overwrite=True) to replace them")
+
+
+class Results:
+    """The results of one run, read lazily from its folder."""
+
+    def __init__(self, folder: Path, result=None):
+        self.folder = Path(folder)
+        self._result = result
+
+    def __repr__(self):
+        return f"Results({str(self.folder)!r}, status={self.status!r}, end_time_s={self.end_time_s:g})"
+
+    @cached_property
+    def run_json(self) -> dict:
+        p = self.folder / "run.json"
+        if not p.is_file():
+            raise FileNotFoundError(f"{self.folder}: no run.json (not a result folder)")
+        return json.loads(p.read_text())
+
+    @property
+    def status(self) -> str:
+        """completed, failed or interrupted."""
+        return self.run_json["status"]
+
+    @property
+    def message(self) -> str:
+        return self.run_json.get("message", "")
+
+    @property
+    def end_time_s(self) -> float:
+        return float(self.run_json.get("end_time_s", math.nan))
+
+    @property
+    def scenario(self) -> Scenario:
+        """The resolved scenario the run used."""
+        return scenario_from_data(self.run_json["scenario"], str(self.folder / "run.json"))
+
+    @property
+    def diagnostics(self) -> dict:
+        return self.run_json.get("diagnostics", {})
+
+    @cached_property
+    def timeseries(self):
+        """``timeseries.csv`` as a pandas DataFrame indexed by ``time_s`` [s]; columns in SI units, named
+        with them (``hull_surge_m``, ``top_tension_N`` ...)."""
+        from orchestrator.app.result_dataset import read_timeseries
+        ts = read_timeseries(self.folder)
+        if ts is None:
+            raise FileNotFoundError(f"{self.folder}: no timeseries.csv")
+        return ts
+
+    @cached_property
+    def dataset(self):
+        """The run as an xarray Dataset: every column with units and a description, the tendon's nodes over
+        time (with ``run.shape_interval``), the scenario in the attributes."""
+        from orchestrator.app.result_dataset import build_dataset
+        return build_dataset(self.folder)
+
+    def to_netcdf(self, path: Path | None = None) -> Path:
+        """Write the dataset to ``path`` (default ``results.nc`` in the folder)."""
+        from orchestrator.app.result_dataset import write_netcdf
+        return write_netcdf(self.folder, path)
+
+    def plot(self, path: Path | None = None) -> Path:
+        """Draw the summary figure (surge, pitch, tension, elevation and their PSDs) to ``path`` (default
+        ``summary.png`` in the folder); returns its path."""
+        from orchestrator.app.run_figure import plot_summary
+        sc = self.scenario
+        try:
+            from orchestrator.reference.modes import natural_modes
+            slowest = 1.0 / natural_modes(sc, 1).modes[0].frequency_hz
+        except Exception:      # noqa: BLE001 - a scenario without a taut equilibrium: default segments
+            slowest = 0.0
+        free = sc["run"]["forcing"] == "none"
+        sea = "no waves" if free else f"waves on {sc['run']['forcing']}, Hs {sc['waves']['Hs']:g} m, seed {sc['waves']['seed']}"
+        title = f"{sc.name}, {sc['tendon']['model']} tendon, {sea}: {self.status} at t = {self.end_time_s:g} s"
+        # a free vibration is analysed whole; a sea from the end of its ramp
+        return plot_summary(self.timeseries, path or self.folder / "summary.png", title,
+                            start_s=0.0 if free else float(sc["waves"]["ramp_time"]), slowest_period_s=slowest,
+                            slack_margin_N=0.0)
+
+
+def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, *, overwrite: bool = False,
+        progress: bool = False, fmu_dir: str | Path | None = None, solver: str = "cosim", figure: bool = True,
+        log=None, **sections) -> Results:
+    """Run a scenario (see :func:`scenario` for ``source`` and ``sections``) into ``out`` (default
+    ``results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>``) and return its :class:`Results`. A run
+    that breaks a model assumption returns its results up to there with ``status == "failed"``."""
+    sc = scenario(source, **sections)
+    out = Path(out) if out is not None else default_out_dir(sc, solver)
+    check_out_dir(out, sc, overwrite)
+    for name in OUR_FILES:
+        (out / name).unlink(missing_ok=True)
+    res = run_scenario(sc, out, solver=solver, fmu_dir=fmu_dir, progress=progress,
+                       log=log or (lambda *_: None))
+    results = Results(out, res)
+    if (out / "timeseries.csv").is_file():
+        results.to_netcdf()
+        if figure and len(results.timeseries) >= 2:
+            results.plot()
+    return results
+
+
+def run_many(scenarios, out_root: str | Path, **kwargs) -> list[Results]:
+    """Run each scenario (anything :func:`scenario` takes) into ``out_root/<i>_<name>``, one after the
+    other; the same keywords as :func:`run`. For many seeds on several cores, ``tlp-cosim ensemble``."""
+    out_root = Path(out_root)
+    return [run(s, out_root / f"{i:03d}_{scenario(s).name}", **kwargs) for i, s in enumerate(scenarios)]
+
+
+def open_results(folder: str | Path) -> Results:
+    """The :class:`Results` of a folder written by a run."""
+    r = Results(Path(folder))
+    r.run_json              # a folder that is not a run's says so now
+    return r

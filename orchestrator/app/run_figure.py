@@ -1,0 +1,72 @@
+"""The summary figure of one run (``summary.png``): hull surge, hull pitch, top tension and the wave
+elevation, each as a time history beside its PSD, every axis with its unit. ``tlp-cosim run`` writes
+it; ``tlp-cosim plot DIR`` draws it again from a result folder.
+
+The PSD is Welch's over the record after the sea's ramp, with segments of eight slowest periods but at most
+half the record (``orchestrator.analysis.response_statistics.psd_segment``); its title gives the segment and the
+share of the variance the PSD holds.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from orchestrator.analysis.response_statistics import psd_segment, welch_psd
+
+__all__ = ["PANELS", "plot_summary"]
+
+# column (None: the tendon's probe column), label, unit, scale for display
+PANELS = (("hull_surge_m", "hull surge", "m", 1.0), ("hull_pitch_rad", "hull pitch", "rad", 1.0),
+          ("top_tension_N", "top tension", "MN", 1e-6), ("eta_m", "wave elevation at y = 0", "m", 1.0))
+
+
+def plot_summary(ts, path: Path, title: str, start_s: float = 0.0, slowest_period_s: float = 0.0,
+                 slack_margin_N: float | None = None) -> Path:
+    """Draw the summary of the DataFrame ``ts`` (indexed by ``time_s``) into ``path``; the PSDs use the
+    record from ``start_s`` [s]. ``slack_margin_N``: a line where the tension would be slack."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = ts.index.to_numpy(float)
+    fig, ax = plt.subplots(len(PANELS), 2, figsize=(11, 9.5), gridspec_kw={"width_ratios": [1.7, 1]})
+    sel = t >= start_s
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    for i, (col, label, unit, scale) in enumerate(PANELS):
+        if col not in ts:
+            ax[i, 0].set_visible(False)
+            ax[i, 1].set_visible(False)
+            continue
+        x = ts[col].to_numpy(float)
+        ax[i, 0].plot(t, x * scale, lw=0.7)
+        ax[i, 0].set_ylabel(f"{label} [{unit}]")
+        ax[i, 0].grid(alpha=0.3)
+        if col == "top_tension_N" and slack_margin_N is not None and x.min() < 0.25 * abs(x.mean()):
+            # drawn only when the tension comes near it: else it squashes the axis
+            ax[i, 0].axhline(slack_margin_N * scale, color="r", lw=0.8, ls="--", label="slack")
+        if np.count_nonzero(sel) >= 16 and np.std(x[sel]) > 0:
+            window = float(t[sel][-1] - t[sel][0])
+            # at most half the record: one Hann segment would weigh its middle only, three overlapping
+            # ones weigh it evenly but for its ends
+            p = welch_psd(x[sel], dt, min(psd_segment(window, slowest_period_s), window / 2))
+            S = p.S * scale ** 2
+            ax[i, 1].semilogy(p.f, np.maximum(S, 1e-300), lw=0.8)
+            ax[i, 1].set_xlim(0, min(1.0, p.f[-1]))
+            ax[i, 1].set_ylim(S.max() * 1e-8, S.max() * 3)
+            kept = p.variance / float(np.var(x[sel]))
+            ax[i, 1].set_title(f"Welch, {p.segment_s:.0f} s segments, holds {kept:.2f} of the variance",
+                               fontsize=8)
+        ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
+        ax[i, 1].grid(alpha=0.3, which="both")
+    ax[-1, 0].set_xlabel("time [s]")
+    ax[-1, 1].set_xlabel("frequency [Hz]")
+    if start_s > 0:
+        for a in ax[:, 0]:
+            a.axvline(start_s, color="0.5", lw=0.6, ls=":")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

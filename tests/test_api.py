@@ -1,0 +1,86 @@
+"""The Python API (orchestrator/app/api.py): runs return their data as pandas and xarray with units,
+the result files describe themselves, the tendon's node fields agree with the hull's motion, and no
+run overwrites another's folder unless asked."""
+import math
+
+import numpy as np
+import pytest
+
+import orchestrator as tlp
+from orchestrator.app import toml_io
+from orchestrator.app.runner import OutDirError
+from orchestrator.cli import main
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def fmu_dir(built_fmus):
+    return built_fmus["waves"].parent
+
+
+@pytest.fixture(scope="module")
+def sea(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("api") / "sea"
+    return tlp.run("case1", out, fmu_dir=fmu_dir, run={"duration": 20.0, "shape_interval": 1.0})
+
+
+def test_a_run_gives_its_series_as_a_dataframe_and_a_dataset_with_units(sea):
+    import xarray as xr
+    assert sea.status == "completed" and sea.end_time_s == pytest.approx(20.0)
+    ts = sea.timeseries
+    assert ts.index.name == "time_s" and ts.index[-1] == pytest.approx(20.0)
+    assert {"hull_surge_m", "top_tension_N", "eta_m", "tendon_surge_282m_m"} <= set(ts.columns)
+    ds = xr.open_dataset(sea.folder / "results.nc")
+    assert ds.hull_surge_m.units == "m" and ds.top_tension_N.units == "N" and ds.hull_pitch_rad.units == "rad"
+    assert "surge of the hinge" in ds.hull_surge_m.long_name
+    np.testing.assert_array_equal(ds.hull_surge_m.values, ts.hull_surge_m.values)
+    # the scenario travels in the file: it reads back to the same resolved scenario
+    again = tlp.scenario(toml_io.loads(ds.attrs["scenario_toml"]))
+    assert again.identity() == sea.scenario.identity() == ds.attrs["scenario_sha256"]
+    assert ds.attrs["scenario.hull.mass"] == 453.0
+    assert (sea.folder / "summary.png").stat().st_size > 10000
+
+
+def test_the_tendon_nodes_over_time_end_at_the_hinge_and_the_mwl_height_converts(sea):
+    """The top node is the hinge: its lateral position is the hull surge and its height the tendon
+    length plus the heave, at every snapshot; z from the mean water level is that height less the
+    depth (OpenFAST and OrcaFlex's convention)."""
+    ds = sea.dataset
+    sc = sea.scenario
+    n = sc["build"]["tendon_nodes"]
+    assert ds.tendon_lateral_m.dims == ("shape_time_s", "node") and ds.sizes["node"] == n
+    assert ds.sizes["shape_time_s"] >= 20
+    at = ds.sel(time_s=ds.shape_time_s.values)
+    np.testing.assert_allclose(ds.tendon_lateral_m.isel(node=-1).values, at.hull_surge_m.values, atol=1e-9)
+    np.testing.assert_allclose(ds.tendon_height_m.isel(node=-1).values,
+                               at.hull_heave_m.values + sc["tendon"]["length"], atol=1e-6)
+    np.testing.assert_allclose(ds.hinge_z_mwl_m.values, ds.hull_heave_m.values + sc["tendon"]["length"]
+                               - sc["hull"]["water_depth"], atol=1e-12)
+    assert ds.hinge_z_mwl_m.values[0] == pytest.approx(470.0 - 500.0, abs=1e-3)
+
+
+def test_no_run_overwrites_another_unless_asked(sea, fmu_dir):
+    # the same scenario again into its folder: allowed (the same results)
+    again = tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, figure=False)
+    assert again.status == "completed"
+    with pytest.raises(OutDirError, match="another run"):
+        tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, run={"duration": 2.0})
+    assert main(["run", "case1", "--duration", "2", "--out", str(sea.folder), "--fmu-dir", str(fmu_dir)]) == 2
+    assert tlp.open_results(sea.folder).end_time_s == pytest.approx(20.0)      # untouched
+    r = tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, overwrite=True, run={"duration": 2.0, "shape_interval": 1.0})
+    assert r.end_time_s == pytest.approx(2.0) and tlp.open_results(sea.folder).end_time_s == pytest.approx(2.0)
+
+
+def test_run_many_and_open_results_and_the_plot_command(fmu_dir, tmp_path):
+    runs = tlp.run_many(["light-hull", tlp.scenario("light-hull", hull={"CD": 0.5})], tmp_path / "batch",
+                        fmu_dir=fmu_dir, run={"duration": 2.0})
+    assert [r.status for r in runs] == ["completed", "completed"]
+    assert runs[1].scenario["hull"]["CD"] == 0.5 and runs[0].scenario["hull"]["CD"] != 0.5
+    assert main(["plot", str(runs[0].folder), "--out", str(tmp_path / "f.png")]) == 0
+    assert (tmp_path / "f.png").stat().st_size > 10000
+    with pytest.raises(FileNotFoundError, match="not a result folder"):
+        tlp.open_results(tmp_path)
+    with pytest.raises(ValueError, match="unknown section"):
+        tlp.scenario("case1", sea={"Hs": 1.0})
+    assert math.isfinite(runs[0].timeseries.hull_surge_m.iloc[-1])
