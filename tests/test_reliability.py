@@ -112,7 +112,11 @@ def test_a_run_that_fails_to_start_leaves_no_rows_of_an_earlier_run(tmp_path, br
     out.mkdir()
     (out / "timeseries.csv").write_text("time_s,hull_surge_m\n0,1\n0.1,2\n")
     (out / "tendon_shape.csv").write_text("old\n")
+    # rows of an unknown run: not replaced without --overwrite, and left as they were
     r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(broken_dir), "--out", str(out))
+    assert r.returncode == 2 and "holds the results of another run" in r.stderr, r.stderr
+    assert (out / "timeseries.csv").read_text().startswith("time_s,hull_surge_m\n0,1")
+    r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(broken_dir), "--out", str(out), "--overwrite")
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert r.returncode == 1 and len(lines) == 1, r.stderr
     assert "no step completed" in lines[0] and "broken on purpose" in lines[0]

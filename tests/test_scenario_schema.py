@@ -138,7 +138,9 @@ def test_the_sea_and_the_static_equilibrium_are_checked_before_any_fmu(tmp_path,
     cases = [
         ("[waves]\nspectrum = 'bretschneider'\n", "waves.spectrum = 'bretschneider' is not a known choice"),
         ("[waves]\nspectrum = 'jonswap'\nTp = 0.5\n", "waves.omega_max"),
-        ("[waves]\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
+        ("[waves]\nspectrum = 'jonswap'\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
+        ("[waves]\ngamma = 2.0\n", "waves.gamma = 2.0 applies to jonswap only"),
+        ("[waves]\nTp = 12.0\n", "waves.Tp = 12.0 s applies to jonswap only"),
         ("[hull]\nmass = 1e9\n", "no stable pitch equilibrium"),
         ("[hull]\nmass = 5.5e6\ninertia_cm = 1e9\ncm_height = 1.0\n", "hull.mass = 5500000.0 kg sinks the hull"),
     ]

@@ -23,12 +23,12 @@ import math
 from functools import cached_property
 from pathlib import Path
 
-from orchestrator.app.runner import OutDirError, default_out_dir, run_scenario
+from orchestrator.app.runner import RESULT_FILES, OutDirError, default_out_dir, run_scenario
 from orchestrator.app.scenario import Scenario, load_scenario, scenario_from_data
 
 __all__ = ["scenario", "run", "run_many", "open_results", "Results", "check_out_dir"]
 
-OUR_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json", "results.nc", "summary.png")
+OUR_FILES = RESULT_FILES
 
 
 def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
@@ -59,7 +59,7 @@ def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False) -> None:
     if overwrite or not out.exists():
         return
     if not out.is_dir():
-        raise OutDirError(f"result folder {out}: is a file")
+        raise OutDirError(f"result folder {out}: cannot be written: it is a file")
     present = [p.name for p in out.iterdir() if not p.name.startswith(".")]
     if not present:
         return
@@ -165,8 +165,6 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
     sc = scenario(source, **sections)
     out = Path(out) if out is not None else default_out_dir(sc, solver)
     check_out_dir(out, sc, overwrite)
-    for name in OUR_FILES:
-        (out / name).unlink(missing_ok=True)
     res = run_scenario(sc, out, solver=solver, fmu_dir=fmu_dir, progress=progress,
                        log=log or (lambda *_: None))
     results = Results(out, res)

@@ -57,6 +57,8 @@ def analyse_run(spec, record, settings) -> dict:
         p = welch_psd(x, dt, seg)
         out["psd"][col] = p
         out["peaks"][col] = peak_frequencies(p, n=6, f_min=2.5 * p.df if free else 0.0)
+        # the peak column and the peaks list say the same: both above the free run's decaying mean
+        out["stats"][col]["peak_frequency_hz"] = out["peaks"][col][0] if out["peaks"][col] else math.nan
     return out
 
 

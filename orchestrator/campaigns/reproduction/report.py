@@ -51,24 +51,14 @@ class Doc:
         return "\n".join(out)
 
     def html(self, title) -> str:
-        e = html.escape
-        out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{e(title)}</title>",
-               "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
-               "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 6px}"
-               "img{max-width:100%}</style></head><body>"]
-        for b in self.blocks:
-            if b[0] == "h":
-                out.append(f"<h{b[1]}>{e(b[2])}</h{b[1]}>")
-            elif b[0] == "p":
-                out.append(f"<p>{e(b[1])}</p>")
-            elif b[0] == "table":
-                out.append("<table><tr>" + "".join(f"<th>{e(c)}</th>" for c in b[1]) + "</tr>")
-                out += ["<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in b[2]]
-                out.append("</table>")
-            elif b[0] == "img":
-                out.append(f"<figure><img src='{e(b[1])}' alt='{e(b[2])}'><figcaption>{e(b[2])}</figcaption></figure>")
-        out.append("</body></html>")
-        return "\n".join(out)
+        """The Markdown rendered by Python-Markdown (code spans, emphasis, tables as the .md shows them)."""
+        import markdown
+        body = markdown.markdown(self.markdown(), extensions=["tables"], output_format="html")
+        return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+                "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
+                "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 6px}"
+                "code{background:#f3f3f3;padding:0 2px}img{max-width:100%}</style></head><body>\n"
+                f"{body}\n</body></html>")
 
 
 def verdict(h):
