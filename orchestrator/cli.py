@@ -68,6 +68,9 @@ def _cmd_run(args) -> int:
     res = api.run(sc, out, overwrite=args.overwrite, solver=args.solver, fmu_dir=args.fmu_dir,
                   progress=not args.quiet, figure=not args.no_figure,
                   log=(lambda *a: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
+    if args.quiet:
+        for w in res.warnings:          # warnings are shown even when quiet
+            print(f"tlp-cosim run: warning: {w}", file=sys.stderr)
     if res.status != "completed":
         kept = f"results up to t = {res.end_time_s:g} s kept in {out}" if res.end_time_s > 0 else \
             f"no step completed; run.json in {out}"

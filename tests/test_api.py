@@ -84,3 +84,20 @@ def test_run_many_and_open_results_and_the_plot_command(fmu_dir, tmp_path):
     with pytest.raises(ValueError, match="unknown section"):
         tlp.scenario("case1", sea={"Hs": 1.0})
     assert math.isfinite(runs[0].timeseries.hull_surge_m.iloc[-1])
+
+
+def test_the_dataset_carries_the_loads_along_the_tendon_and_their_fatigue(sea):
+    from fmus.tendon.properties import TendonProperties
+    ds = sea.dataset
+    sc = sea.scenario
+    q = TendonProperties().net_buoyancy            # the presets keep the tendon's default section
+    L, n = sc["tendon"]["length"], sc["build"]["tendon_nodes"]
+    at = ds.sel(time_s=ds.shape_time_s.values)
+    np.testing.assert_allclose(ds.tendon_effective_tension_N.isel(node=-1).values, at.top_tension_N.values, rtol=1e-12)
+    np.testing.assert_allclose(ds.tendon_effective_tension_N.isel(node=0).values,
+                               at.top_tension_N.values + q * (L - L / n), rtol=1e-12)
+    np.testing.assert_allclose(ds.anchor_tension_N.values, ds.top_tension_N.values + q * L, rtol=1e-12)
+    assert ds.attrs["min_top_tension_N"] == pytest.approx(float(ds.top_tension_N.min()))
+    assert np.all(ds.tendon_bending_moment_Nm.isel(node=-1).values == 0.0)        # the pinned top
+    assert np.all(ds.tendon_bending_moment_max_Nm.values >= ds.tendon_bending_moment_Nm.max("shape_time_s").values)
+    assert ds.attrs["fatigue_axial_damage_per_year"] > 0 and np.all(ds.tendon_fatigue_damage_per_year.values > 0)

@@ -82,6 +82,7 @@ class Results:
     def __init__(self, folder: Path, result=None):
         self.folder = Path(folder)
         self._result = result
+        self.warnings: list[str] = []
 
     def __repr__(self):
         return f"Results({str(self.folder)!r}, status={self.status!r}, end_time_s={self.end_time_s:g})"
@@ -172,7 +173,28 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
         results.to_netcdf()
         if figure and len(results.timeseries) >= 2:
             results.plot()
+        results.warnings.extend(slack_warnings(results.timeseries))
+        for w in results.warnings:
+            (log or (lambda *_: None))(f"warning: {w}")
     return results
+
+
+SLACK_WARNING_FRACTION = 0.1
+"""A run whose least top tension falls below this share of its initial (static) tension is warned
+about: the tendon came near slack, where the model stops (docs/model-decisions.md)."""
+
+
+def slack_warnings(ts) -> list[str]:
+    """The warning for a tension that came near slack, or none."""
+    if "top_tension_N" not in ts or len(ts) < 2:
+        return []
+    T = ts["top_tension_N"]
+    static = float(T.iloc[0])
+    low = float(T.min())
+    if static > 0 and low < SLACK_WARNING_FRACTION * static:
+        return [f"the top tension came down to {low:.4g} N at t = {float(T.idxmin()):g} s, "
+                f"{100 * low / static:.1f} % of its initial {static:.4g} N: near slack"]
+    return []
 
 
 def run_many(scenarios, out_root: str | Path, **kwargs) -> list[Results]:

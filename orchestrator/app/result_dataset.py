@@ -31,6 +31,7 @@ __all__ = ["read_timeseries", "read_tendon_shape", "build_dataset", "write_netcd
 _UNIT = re.compile(r"\[([^\]]+)\]\s*$")
 
 
+
 def column_meta(probe_height: float) -> dict:
     """{column: (units, long_name)} of ``timeseries.csv`` for a run with this probe height [m]."""
     out = {}
@@ -104,6 +105,8 @@ def build_dataset(folder: Path):
                               node=("node", nodes, {"long_name": "tendon node, 1 above the anchor"}))
         ds["tendon_height_m"] = (("shape_time_s", "node"), h, {"units": "m", "long_name": "node height above the sea floor"})
         ds["tendon_lateral_m"] = (("shape_time_s", "node"), y, {"units": "m", "long_name": "node lateral displacement"})
+    if ts is not None and "top_tension_N" in ts and sc:
+        _add_loads(ds, ts, sc, shape)
     ds.attrs.update({"title": f"tlp-cosim run {sc.get('scenario', {}).get('name', folder.name)}",
                      "source": "tlp-cosim (co-simulation of a tension leg platform from FMI 2.0 components)",
                      "status": run.get("status", "unknown"), "message": run.get("message", ""),
@@ -114,6 +117,51 @@ def build_dataset(folder: Path):
                      "scenario_toml": toml_io.dumps(sc) if sc else ""})
     ds.attrs.update(_flat("scenario", sc))
     return ds
+
+
+def _add_loads(ds, ts, sc: dict, shape) -> None:
+    """The anchor tension, the effective tension and bending moment at every node over time with their
+    envelopes (with tendon snapshots), and Miner's fatigue damage (orchestrator.analysis.tendon_loads,
+    orchestrator.analysis.fatigue)."""
+    from fmus.common.parameters import declared
+    from fmus.tendon.properties import TendonProperties
+    from orchestrator.analysis.fatigue import miner_damage
+    from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_stress
+    t = sc["tendon"]
+    props = TendonProperties.from_mapping({p.name: t[p.name] for p in declared(TendonProperties, fmi_only=True)})
+    beam = t["model"] == "beam"
+    q = props.net_buoyancy if beam else 0.0          # the massless spring carries one tension
+    top = ts["top_tension_N"].to_numpy(float)
+    tt = ts.index.to_numpy(float)
+    ds["anchor_tension_N"] = ("time_s", top + q * props.length,
+                              {"units": "N", "long_name": "effective tension at the anchor"})
+    duration = float(tt[-1] - tt[0]) if tt.size > 1 else 0.0
+    axial = miner_damage(top / props.steel_area, duration)
+    ds.attrs.update({"min_top_tension_N": float(top.min()), "max_anchor_tension_N": float((top + q * props.length).max()),
+                     "fatigue_sn_curve": axial["sn_curve"],
+                     "fatigue_axial_damage": axial["damage"], "fatigue_axial_damage_per_year": axial["damage_per_year"],
+                     "fatigue_axial_equivalent_range_MPa": axial["equivalent_range_mpa"]})
+    if shape is None or not beam:
+        return
+    times, nodes, _, y = shape
+    n = int(sc["build"]["tendon_nodes"])
+    ds_len = props.length / n
+    s = nodes * ds_len
+    Te = effective_tension(np.interp(times, tt, top), s, props.length, q)
+    M = bending_moment(y, ds_len, props.EI)
+    ds.coords["tendon_arc_length_m"] = ("node", s, {"units": "m", "long_name": "arc length from the anchor"})
+    ds["tendon_effective_tension_N"] = (("shape_time_s", "node"), Te, {"units": "N", "long_name": "effective tension"})
+    ds["tendon_bending_moment_Nm"] = (("shape_time_s", "node"), M, {"units": "N m", "long_name": "bending moment EI v_ss"})
+    for name, field, unit in (("tendon_effective_tension", Te, "N"), ("tendon_bending_moment", M, "N m")):
+        for k, v in envelopes(field).items():
+            ds[f"{name}_{k}_{unit.replace(' ', '')}"] = ("node", v, {"units": unit, "long_name": f"{k} over the snapshots"})
+    sigma = fibre_stress(Te, M, props.steel_area, props.area_moment, props.outer_diameter / 2)
+    span = float(times[-1] - times[0]) if times.size > 1 else 0.0
+    ds["tendon_fatigue_damage_per_year"] = ("node", np.array([miner_damage(sigma[:, j], span)["damage_per_year"]
+                                                              for j in range(sigma.shape[1])]),
+                                            {"units": "1", "long_name": "Miner's damage per year of the outer-fibre "
+                                             "stress (DNV-RP-C203 D, seawater with cathodic protection), from the "
+                                             "snapshots: resolve the wave periods with run.shape_interval"})
 
 
 def write_netcdf(folder: Path, path: Path | None = None) -> Path:

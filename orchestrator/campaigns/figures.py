@@ -15,11 +15,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["QUANTITIES", "plot_run", "plot_overlay", "plot_shapes", "plot_modes", "plot_exceedance"]
+__all__ = ["QUANTITIES", "EXTRA_PANELS", "plot_run", "plot_overlay", "plot_shapes", "plot_modes", "plot_exceedance"]
 
 # column, axis label, unit
 QUANTITIES = [("hull_surge_m", "hull surge", "m"), ("hull_pitch_rad", "hull pitch", "rad"),
               ("tendon_surge_282m_m", "tendon surge at 282 m", "m")]
+# drawn below them in each run's figure
+EXTRA_PANELS = [("top_tension_N", "top tension", "N"), ("eta_m", "wave elevation at y = 0", "m")]
 
 
 def _save(fig, path: Path) -> Path:
@@ -30,16 +32,23 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_run(title: str, t, series: dict, psds: dict, path: Path, f_max: float = 1.0, marks: dict | None = None) -> Path:
-    """Three rows (surge, pitch, tendon surge at 282 m): time history on the left, PSD on the right.
-    ``marks`` maps a column to frequencies [Hz] drawn as dashed lines (e.g. natural frequencies)."""
-    fig, ax = plt.subplots(len(QUANTITIES), 2, figsize=(11, 8), gridspec_kw={"width_ratios": [1.6, 1]})
-    for i, (col, label, unit) in enumerate(QUANTITIES):
-        ax[i, 0].plot(t, series[col], lw=0.7)
-        ax[i, 0].set_ylabel(f"{label} [{unit}]")
+    """One row per quantity of ``QUANTITIES`` (surge, pitch, tendon surge at 282 m) and of ``EXTRA_PANELS``
+    present in ``series`` (top tension, wave elevation): time history on the left, PSD on the right (a
+    quantity without a PSD in ``psds``, a calm sea's elevation, has its time history only). ``marks``
+    maps a column to frequencies [Hz] drawn as dashed lines (e.g. natural frequencies)."""
+    rows = list(QUANTITIES) + [q for q in EXTRA_PANELS if q[0] in series]
+    fig, ax = plt.subplots(len(rows), 2, figsize=(11, 2.7 * len(rows)), gridspec_kw={"width_ratios": [1.6, 1]})
+    for i, (col, label, unit) in enumerate(rows):
+        scale = 1e-6 if unit == "N" else 1.0
+        ax[i, 0].plot(t, np.asarray(series[col]) * scale, lw=0.7)
+        ax[i, 0].set_ylabel(f"{label} [{'MN' if unit == 'N' else unit}]")
         ax[i, 0].grid(alpha=0.3)
+        if col not in psds:
+            continue
         p = psds[col]
         sel = p.f <= f_max
-        ax[i, 1].semilogy(p.f[sel], np.maximum(p.S[sel], 1e-30), lw=0.8)
+        unit = "MN" if unit == "N" else unit
+        ax[i, 1].semilogy(p.f[sel], np.maximum(p.S[sel] * scale ** 2, 1e-30), lw=0.8)
         ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
         ax[i, 1].grid(alpha=0.3, which="both")
         for f in (marks or {}).get(col, []):

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.campaigns import figures
+from orchestrator.analysis.response_statistics import welch_psd
 from orchestrator.campaigns.reproduction.analysis import QUANT, read_timeseries
 
 __all__ = ["draw_figures"]
@@ -28,7 +29,14 @@ def draw_figures(out: Path, st, an: dict, modes: dict, cases: list) -> dict:
         title = (f"{key}: {a['status']} at t = {a['end_time_s']:g} s"
                  + ("" if a["forcing"] == "none" else f", Hs {a['Hs_m']:g} m, PSD over {a['window'][0]:g}-{a['window'][1]:g} s"))
         fmax = 1.0 if case != "case2" else 0.4
-        fig_paths[key] = figures.plot_run(title, d["time_s"], {c: d[c] for c in QUANT}, a["psd"],
+        # the tension's PSD is the analysis's; the elevation's is taken here, over the same window
+        psds = dict(a["psd"])
+        p = psds[QUANT[0]]
+        sel = (d["time_s"] >= a["window"][0]) & (d["time_s"] <= a["window"][1])
+        if np.count_nonzero(sel) >= 16 and np.std(d["eta_m"][sel]) > 0:
+            psds["eta_m"] = welch_psd(d["eta_m"][sel], a["dt"], p.segment_s)
+        cols = QUANT + [c for c, *_ in figures.EXTRA_PANELS]
+        fig_paths[key] = figures.plot_run(title, d["time_s"], {c: d[c] for c in cols}, psds,
                                           figdir / f"{key}.png", f_max=fmax, marks=marks)
     overlay_paths = {}
     for r in st.runs:

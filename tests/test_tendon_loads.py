@@ -1,0 +1,64 @@
+"""Loads along the tendon and fatigue (orchestrator/analysis/tendon_loads.py, fatigue.py): against
+closed forms, and the run's dataset against its own columns."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from orchestrator.analysis.fatigue import DNV_D_SEAWATER_CP, SNCurve, miner_damage, rainflow_ranges
+from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_stress
+from orchestrator.app.api import slack_warnings
+
+
+def test_the_bending_moment_of_a_parabola_is_constant_and_zero_at_the_pins():
+    """v = a s (l - s): v_ss = -2a, so M = -2 a EI at every interior node, exactly (second differences
+    are exact on a quadratic); the top (node N) is a pin."""
+    n, length, a, EI = 50, 470.0, 1e-5, 3.2e8
+    s = np.arange(1, n + 1) * length / n
+    v = a * s * (length - s)
+    M = bending_moment(v[None, :], length / n, EI)[0]
+    np.testing.assert_allclose(M[:-1], -2 * a * EI, rtol=1e-9)
+    assert M[-1] == 0.0
+
+
+def test_effective_tension_grows_by_the_net_buoyancy_of_the_length_above():
+    Te = effective_tension(np.array([5e7, 6e7]), np.array([0.0, 235.0, 470.0]), 470.0, 1200.0)
+    np.testing.assert_allclose(Te, [[5e7 + 1200 * 470, 5e7 + 1200 * 235, 5e7], [6e7 + 1200 * 470, 6e7 + 1200 * 235, 6e7]])
+    env = envelopes(Te)
+    np.testing.assert_allclose(env["max"] - env["min"], 1e7) and np.testing.assert_allclose(env["std"], 5e6)
+    # the fibre on the tension side: axial plus |M| r / I
+    assert fibre_stress(1e6, -2e3, 0.01, 1e-4, 0.3)[()] == pytest.approx(1e8 + 2e3 * 0.3 / 1e-4)
+
+
+@pytest.mark.parametrize("range_mpa", [40.0, 150.0])
+def test_miner_damage_of_a_constant_amplitude_history_is_its_cycles_over_the_curve(range_mpa):
+    """1000 cycles of a sine of range S about a mean: rainflow counts 1000 cycles of range S (to one
+    half cycle at the ends), and the damage is 1000 / N(S), on either slope of the two-slope curve;
+    the equivalent range is S."""
+    t = np.linspace(0, 1000, 1000 * 40 + 1)
+    stress = 3e8 + 0.5 * range_mpa * 1e6 * np.sin(2 * np.pi * t)
+    r, n = rainflow_ranges(stress)
+    assert n.sum() == pytest.approx(1000, abs=1) and np.allclose(r[n == 1], range_mpa * 1e6, rtol=1e-3)
+    d = miner_damage(stress, 1000.0)
+    N = DNV_D_SEAWATER_CP.cycles_to_failure(range_mpa)
+    assert d["damage"] == pytest.approx(1000 / N, rel=2e-3)
+    assert d["equivalent_range_mpa"] == pytest.approx(range_mpa, rel=1e-3)
+    assert d["damage_per_year"] == pytest.approx(d["damage"] * 365.25 * 86400 / 1000)
+
+
+def test_the_sn_curve_is_continuous_at_its_knee_and_a_user_curve_is_data():
+    c = DNV_D_SEAWATER_CP
+    knee = 10 ** ((c.log_a1 - math.log10(c.n_knee)) / c.m1)
+    # continuous to the rounding of the published constants (three decimals of log a): 0.15 %
+    assert c.cycles_to_failure(knee * (1 - 1e-9)) == pytest.approx(c.cycles_to_failure(knee * (1 + 1e-9)), rel=2e-3)
+    own = SNCurve(log_a1=12.0, m1=3.0, log_a2=12.0, m2=3.0, n_knee=1e30, name="single slope")
+    assert own.cycles_to_failure(100.0) == pytest.approx(1e12 / 100.0 ** 3)
+
+
+def test_a_tension_near_slack_is_warned_about():
+    t = np.arange(0, 10, 0.5)
+    ts = pd.DataFrame({"top_tension_N": 5e7 - 4.8e6 * t}, index=pd.Index(t, name="time_s"))
+    w = slack_warnings(ts)
+    assert len(w) == 1 and "near slack" in w[0] and "t = 9.5 s" in w[0]
+    assert slack_warnings(ts.iloc[:5]) == []
