@@ -19,7 +19,6 @@ def _cmd_build(args) -> int:
     return 0
 
 
-SPECTRA = ("pierson-moskowitz", "jonswap")
 
 
 def _gamma(text):
@@ -36,9 +35,14 @@ def _gamma(text):
 
 def _add_sea_options(p, tp: bool = True) -> None:
     """The sea-state options that run, ensemble and export-ssp share."""
-    p.add_argument("--spectrum", choices=SPECTRA, help="wave spectrum (default: the scenario's)")
+    from fmus.waves.sea_parameters import SEA_STATES
+    p.add_argument("--spectrum", choices=SEA_STATES,
+                   help="sea state: random (pierson-moskowitz, jonswap), regular (--hs is the wave height, --tp its "
+                        "period), or table / series from the scenario's waves.spectrum_table / elevation_series "
+                        "(default: the scenario's)")
     if tp:
-        p.add_argument("--tp", type=float, help="JONSWAP peak period [s] (0: the PM peak of the same Hs)")
+        p.add_argument("--tp", type=float, help="JONSWAP peak period [s] (0: the PM peak of the same Hs); regular: "
+                                                "the wave period [s]")
     p.add_argument("--gamma", help="JONSWAP peak enhancement in [1, 20], or auto: the DNV-RP-C205 / IEC 61400-3 "
                                    "value for Hs and Tp (default: the scenario's, 3.3)")
 

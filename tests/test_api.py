@@ -101,3 +101,14 @@ def test_the_dataset_carries_the_loads_along_the_tendon_and_their_fatigue(sea):
     assert np.all(ds.tendon_bending_moment_Nm.isel(node=-1).values == 0.0)        # the pinned top
     assert np.all(ds.tendon_bending_moment_max_Nm.values >= ds.tendon_bending_moment_Nm.max("shape_time_s").values)
     assert ds.attrs["fatigue_axial_damage_per_year"] > 0 and np.all(ds.tendon_fatigue_damage_per_year.values > 0)
+
+
+def test_a_regular_wave_reaches_the_run_through_the_fmus(fmu_dir, tmp_path):
+    """An Airy wave of 6 m and 12 s (spectrum = regular): after the 20 s ramp the elevation at y = 0
+    swings between +3 and -3 m with crests 12 s apart, through the FMUs as written to timeseries.csv."""
+    r = tlp.run("case1", tmp_path / "reg", fmu_dir=fmu_dir, figure=False,
+                waves={"spectrum": "regular", "Hs": 6.0, "Tp": 12.0}, run={"duration": 50.0})
+    ts = r.timeseries[r.timeseries.index >= 20.0]
+    assert ts.eta_m.max() == pytest.approx(3.0, abs=1e-6) and ts.eta_m.min() == pytest.approx(-3.0, abs=1e-6)
+    crests = ts.eta_m.index[(ts.eta_m.shift(1) < ts.eta_m) & (ts.eta_m.shift(-1) < ts.eta_m)]
+    assert np.diff(crests.to_numpy()) == pytest.approx(12.0, abs=0.11)

@@ -138,3 +138,67 @@ def test_every_command_takes_the_sea_state_options():
     assert main(["run", "case1", "--tp", "12", "--duration", "1"]) == 2       # PM has no Tp: refused, not ignored
     assert main(["run", "case1", "--spectrum", "jonswap", "--tp", "-1", "--duration", "1"]) == 2
     assert main(["run", "case1", "--spectrum", "jonswap", "--gamma", "x", "--duration", "1"]) == 2
+
+
+@pytest.mark.parametrize("name", ["pm_hs9", "jonswap_hs6_tp12_g3.3", "jonswap_hs6_tp12_g1", "jonswap_hs9_tp12_default",
+                                  "jonswap_hs4_tp9_default"])
+def test_our_spectra_are_mhkits(name):
+    """Against MHKiT 1.1.2's (tests/data/mhkit_spectra.npz, tests/data/record_mhkit_reference.py): within
+    0.5 % wherever the density is above a thousandth of its peak. What is left is each side's
+    normalisation: the paper's PM constants give 4 sqrt(m0) = 1.0012 Hs (0.24 % in density, plus the
+    peak period rounded to 15.011 s), and MHKiT's JONSWAP normalises by Goda's approximation (its Hs
+    comes out 0.12 % high), ours by integration; gamma = 1 agrees to 1e-6. The cases with MHKiT's
+    default gamma check ours (gamma = 0: DNV-RP-C205 / IEC) to the same 0.5 %: a gamma off by 0.1
+    would move the peak by 3 %."""
+    from pathlib import Path
+    d = np.load(Path(__file__).parent / "data" / "mhkit_spectra.npz")
+    f = d["f_Hz"]
+    tp, hs, gamma = d[name + "_params"]
+    s = make_spectrum("pierson-moskowitz", hs) if name.startswith("pm") else \
+        make_spectrum("jonswap", hs, tp, 0.0 if np.isnan(gamma) else gamma)
+    ours = s.density(2 * np.pi * f) * 2 * np.pi          # m^2 s/rad -> m^2/Hz
+    theirs = d[name]
+    sel = theirs > 1e-3 * theirs.max()
+    assert np.max(np.abs(ours[sel] / theirs[sel] - 1)) < 0.005
+    assert f[np.argmax(ours)] == f[np.argmax(theirs)]
+
+
+def test_a_regular_wave_has_its_height_and_period_and_a_breaking_one_is_refused():
+    from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field
+    v = {p.name: p.default for p in SEA_PARAMETERS}
+    w = make_wave_field({**v, "spectrum": "regular", "Hs": 6.0, "Tp": 12.0})
+    t = np.linspace(0, 24, 97)
+    eta = w.elevation(0.0, t)
+    assert eta.max() == pytest.approx(3.0, rel=1e-12) and eta.min() == pytest.approx(-3.0, rel=1e-12)
+    assert eta[0] == pytest.approx(3.0) and eta[48] == pytest.approx(3.0)        # a crest every 12 s
+    k = wave_number(np.array([2 * np.pi / 12.0]), 500.0, 9.81)[0]
+    assert w.elevation(np.pi / k, 0.0) == pytest.approx(-3.0)                       # a trough half a length on
+    with pytest.raises(ParameterError, match="too steep"):
+        make_wave_field({**v, "spectrum": "regular", "Hs": 25.0, "Tp": 5.0})
+    with pytest.raises(ParameterError, match="Tp"):
+        make_wave_field({**v, "spectrum": "regular", "Hs": 6.0, "Tp": 0.0})
+
+
+def test_a_given_elevation_record_is_reproduced_and_a_table_spectrum_keeps_its_energy():
+    from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field
+    from fmus.waves.spectra import TabulatedSpectrum
+    v = {p.name: p.default for p in SEA_PARAMETERS}
+    t = np.arange(0.0, 300.0, 0.5)
+    rec = 1.5 * np.cos(2 * np.pi * t / 12.5) + 0.7 * np.sin(2 * np.pi * t / 7.5 + 0.3) + 0.2
+    series = " ".join(f"{a:.17g}:{b:.17g}" for a, b in zip(t + 10.0, rec))
+    w = make_wave_field({**v, "spectrum": "series", "elevation_series": series})
+    np.testing.assert_allclose(w.elevation(0.0, t + 10.0), rec - rec.mean(), atol=1e-12)
+    # a table of the PM spectrum of Hs 9 m: its energy up to omega_max and its partition, exactly
+    pm = PiersonMoskowitz(9.0)
+    om = np.linspace(0.05, 2 * np.pi, 4000)
+    tab = TabulatedSpectrum(om / (2 * np.pi), pm.density(om) * 2 * np.pi)
+    assert tab.m0(2 * np.pi) == pytest.approx(pm.m0(2 * np.pi), rel=1e-5)
+    lv = np.array([0.05, 0.5, 0.95]) * tab.m0()
+    np.testing.assert_allclose(tab.cumulative(tab.partition(lv)), lv, rtol=1e-12)
+    table = " ".join(f"{a:.9g}:{b:.9g}" for a, b in zip(om / (2 * np.pi), pm.density(om) * 2 * np.pi))
+    field = make_wave_field({**v, "spectrum": "table", "spectrum_table": table})
+    assert field.m0 == pytest.approx(pm.m0(2 * np.pi), rel=1e-5)
+    with pytest.raises(ParameterError, match="spectrum_table"):
+        make_wave_field({**v, "spectrum": "jonswap", "spectrum_table": table})
+    with pytest.raises(ParameterError, match="uniformly"):
+        make_wave_field({**v, "spectrum": "series", "elevation_series": "0:0 1:1 3:0 4:1 5:0 6:1 7:0 8:1"})

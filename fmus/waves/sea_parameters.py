@@ -8,17 +8,24 @@ from __future__ import annotations
 
 import math
 
+from fmus.common.checks import ParameterError
 from fmus.common.parameters import Parameter, declare_on
 from fmus.waves.current import CurrentProfile
-from fmus.waves.wave_field import WaveField, make_spectrum
+from fmus.waves.spectra import TabulatedSpectrum, parse_pairs
+from fmus.waves.wave_field import WaveField, make_spectrum, regular_wave, wave_from_series
 
 __all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters"]
 
+SEA_STATES = ("pierson-moskowitz", "jonswap", "regular", "table", "series")
+
 SEA_PARAMETERS = (
-    Parameter("spectrum", "pierson-moskowitz", "", "Spectrum: pierson-moskowitz or jonswap", str,
-              choices=("pierson-moskowitz", "jonswap")),
-    Parameter("Hs", 9.0, "m", "Significant wave height; 0 gives calm water", float, 0.0, 30.0),
-    Parameter("Tp", 0.0, "s", "JONSWAP peak period; 0 takes the paper's PM peak for Hs", float, 0.0, 40.0),
+    Parameter("spectrum", "pierson-moskowitz", "", "Sea state: pierson-moskowitz or jonswap (random, Borgman); "
+              "regular (an Airy wave of height Hs and period Tp); table (the spectrum of spectrum_table); series "
+              "(the elevation record of elevation_series)", str, choices=SEA_STATES),
+    Parameter("Hs", 9.0, "m", "Significant wave height (regular: the wave height H, crest to trough); 0 gives calm "
+              "water; not used by table and series", float, 0.0, 30.0),
+    Parameter("Tp", 0.0, "s", "JONSWAP peak period, 0 taking the paper's PM peak for Hs; regular: the period",
+              float, 0.0, 40.0),
     Parameter("gamma", 3.3, "", "JONSWAP peak-enhancement factor, in [1, 20]; 0 takes the DNV-RP-C205 / "
               "IEC 61400-3 value for Hs and Tp", float, 0.0, 20.0),
     Parameter("n_components", 200, "", "Number of Borgman components N", int, 1, 20000),
@@ -41,6 +48,10 @@ SEA_PARAMETERS = (
     Parameter("current_exponent", 1 / 7, "", "Power-law profile: U (x / d)^exponent", float, 0.0, 5.0,
               lo_open=True),
     Parameter("current_table", "", "", "Table profile: 'depth:speed ...' (m below the mean level, m/s)", str),
+    Parameter("spectrum_table", "", "", "spectrum = table: 'f:S ...', frequency [Hz] and density [m2/Hz] pairs, "
+              "linear between them", str),
+    Parameter("elevation_series", "", "", "spectrum = series: 't:eta ...', uniform times [s] and elevations [m] "
+              "at y = 0, reproduced by its Fourier components up to omega_max", str),
 )
 """The sea's parameters; the FMUs and the scenario check them against these ranges (finite: what a
 user could mean; a seed fits the 32-bit FMI Integer that carries it)."""
@@ -51,12 +62,31 @@ def make_wave_field(values: dict) -> WaveField:
     v = values
     for p in SEA_PARAMETERS:
         p.check(v[p.name])
-    spectrum = None if v["Hs"] == 0.0 else make_spectrum(v["spectrum"], v["Hs"], v["Tp"], v["gamma"], v["g"])
     current = CurrentProfile(v["current_profile"], v["current_speed"], v["current_bottom_speed"],
                              v["current_exponent"], v["current_table"], v["depth"])
-    return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"], depth=v["depth"],
-                     seed=int(v["seed"]), frequency_rule=v["frequency_rule"], stretching=v["stretching"],
-                     g=v["g"], ramp_time=v["ramp_time"], current=current if current.active else None)
+    kind = v["spectrum"]
+    common = dict(depth=v["depth"], g=v["g"], stretching=v["stretching"], ramp_time=v["ramp_time"],
+                  current=current if current.active else None)
+    for name, own in (("spectrum_table", "table"), ("elevation_series", "series")):
+        if v[name] and kind != own:
+            raise ParameterError(name, "a table", f"empty unless spectrum = {own}", problem="is given for another sea state")
+    if kind in ("regular", "table", "series") and v["gamma"] != 3.3:
+        raise ParameterError("gamma", v["gamma"], f"3.3 (unused) with spectrum = {kind}", problem="applies to jonswap only")
+    if kind in ("table", "series") and v["Tp"] != 0.0:
+        raise ParameterError("Tp", v["Tp"], f"0 with spectrum = {kind} (the table sets it)", "s", "is not used")
+    if kind == "regular":
+        if v["Hs"] == 0.0:
+            return WaveField(None, **common)
+        return regular_wave(v["Hs"], v["Tp"], **common)
+    if kind == "series":
+        t, eta = parse_pairs("elevation_series", v["elevation_series"], "t:eta (s, m)")
+        return wave_from_series(t, eta, omega_max=v["omega_max"], **common)
+    if kind == "table":
+        spectrum = TabulatedSpectrum(*parse_pairs("spectrum_table", v["spectrum_table"], "f:S (Hz, m2/Hz)"))
+    else:
+        spectrum = None if v["Hs"] == 0.0 else make_spectrum(kind, v["Hs"], v["Tp"], v["gamma"], v["g"])
+    return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"],
+                     seed=int(v["seed"]), frequency_rule=v["frequency_rule"], **common)
 
 
 def declare_sea_parameters(slave, prefix: str = "", what: str = ""):

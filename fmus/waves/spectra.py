@@ -15,9 +15,9 @@ import math
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from fmus.common.checks import check_range
+from fmus.common.checks import ParameterError, check_range
 
-__all__ = ["PiersonMoskowitz", "Jonswap", "GRAVITY", "dnv_gamma"]
+__all__ = ["PiersonMoskowitz", "Jonswap", "TabulatedSpectrum", "GRAVITY", "dnv_gamma", "parse_pairs"]
 
 GRAVITY = 9.81
 """Default gravitational acceleration [m/s^2]; the paper's derived values use 9.81."""
@@ -202,3 +202,71 @@ class Jonswap:
 
     def __repr__(self):
         return f"Jonswap(Hs={self.Hs:g}, Tp={self.Tp:g}, gamma={self.gamma:g})"
+
+
+class TabulatedSpectrum:
+    """A spectrum given as a table: S(omega) linear between the points, zero outside them.
+
+    Built from frequencies ``f`` [Hz] and densities ``S_f`` [m^2/Hz] (what buoys, hindcasts and MHKiT
+    give); held internally per rad/s (S(omega) = S_f / (2 pi)). Its cumulative energy is integrated
+    exactly on the linear pieces (a quadratic on each), and ``partition`` inverts it piece by piece.
+    """
+
+    def __init__(self, f, S_f):
+        f = np.asarray(f, dtype=float)
+        S_f = np.asarray(S_f, dtype=float)
+        if f.ndim != 1 or f.size < 2 or f.shape != S_f.shape:
+            raise ParameterError("spectrum_table", f"{f.size} points", "at least 2 pairs f:S")
+        if np.any(~np.isfinite(f)) or np.any(~np.isfinite(S_f)) or np.any(np.diff(f) <= 0) or f[0] < 0:
+            raise ParameterError("spectrum_table", "its frequencies", "finite, >= 0 and increasing")
+        if np.any(S_f < 0) or not np.any(S_f > 0):
+            raise ParameterError("spectrum_table", "its densities", "finite, >= 0, not all zero")
+        self.w = 2 * math.pi * f
+        self.S = S_f / (2 * math.pi)
+        seg = 0.5 * (self.S[1:] + self.S[:-1]) * np.diff(self.w)
+        self._cum = np.concatenate([[0.0], np.cumsum(seg)])
+        self.Hs = 4.0 * math.sqrt(self._cum[-1])
+
+    def density(self, omega):
+        return np.interp(np.asarray(omega, dtype=float), self.w, self.S, left=0.0, right=0.0)
+
+    def cumulative(self, omega):
+        w = np.clip(np.asarray(omega, dtype=float), self.w[0], self.w[-1])
+        i = np.clip(np.searchsorted(self.w, w, side="right") - 1, 0, self.w.size - 2)
+        x = w - self.w[i]
+        slope = (self.S[i + 1] - self.S[i]) / (self.w[i + 1] - self.w[i])
+        return self._cum[i] + self.S[i] * x + 0.5 * slope * x * x
+
+    def m0(self, omega_max: float = math.inf) -> float:
+        return float(self.cumulative(np.float64(min(omega_max, self.w[-1]))))
+
+    def partition(self, levels):
+        e = np.asarray(levels, dtype=float)
+        i = np.clip(np.searchsorted(self._cum, e, side="right") - 1, 0, self.w.size - 2)
+        rest = e - self._cum[i]
+        a = 0.5 * (self.S[i + 1] - self.S[i]) / (self.w[i + 1] - self.w[i])
+        b = self.S[i]
+        # a x^2 + b x = rest on the piece, the root in [0, width]; x = rest / b where a = 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = np.where(np.abs(a) > 1e-300, (-b + np.sqrt(np.maximum(b * b + 4 * a * rest, 0.0))) / (2 * a),
+                            rest / np.where(b > 0, b, np.inf))
+        return self.w[i] + np.where(np.isfinite(root), root, 0.0)
+
+    @property
+    def peak_frequency(self) -> float:
+        return float(self.w[int(np.argmax(self.S))])
+
+    def __repr__(self):
+        return f"TabulatedSpectrum({self.w.size} points, Hs={self.Hs:.4g})"
+
+
+def parse_pairs(name: str, text: str, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """``"a:b a:b ..."`` (spaces or commas between pairs) as two arrays; a ParameterError naming
+    ``name`` otherwise. ``what`` says what the pairs are, for the message."""
+    pairs = [p for p in str(text).replace(",", " ").split() if p]
+    try:
+        a, b = zip(*[tuple(float(x) for x in p.split(":")) for p in pairs]) if pairs else ((), ())
+    except ValueError:
+        raise ParameterError(name, text if len(str(text)) < 60 else str(text)[:57] + "...",
+                             f"pairs {what} separated by spaces") from None
+    return np.asarray(a, dtype=float), np.asarray(b, dtype=float)

@@ -97,6 +97,48 @@ def make_spectrum(kind: str, Hs: float, Tp: float = 0.0, gamma: float = 3.3, g: 
     return Jonswap(Hs, Tp, gamma)
 
 
+MAX_STEEPNESS = 1.0 / 7.0
+"""Wave height over wavelength beyond which a regular wave breaks (Miche's deep-water limit):
+linear theory has no meaning there, so such a wave is refused."""
+
+
+def regular_wave(H: float, T: float, depth: float, g: float = GRAVITY, **kw) -> "WaveField":
+    """A regular Airy wave of height ``H`` [m] (crest to trough) and period ``T`` [s], its crest at y = 0
+    at t = 0; refused when steeper than :data:`MAX_STEEPNESS`."""
+    check_range("Tp", T, 0.0, 40.0, lo_open=True, unit="s")
+    w = 2 * math.pi / T
+    k = float(wave_number(np.array([w]), depth, g)[0])
+    steep = H * k / (2 * math.pi)
+    if steep > MAX_STEEPNESS:
+        raise ParameterError("Hs", H, f"<= {MAX_STEEPNESS * 2 * math.pi / k:.4g} m for a period of {T:g} s "
+                             f"(steepness H/L = {steep:.3g} > 1/7: the wave breaks)", "m", "is too steep")
+    return WaveField.from_components(w, H / 2, 0.0, depth=depth, g=g, **kw)
+
+
+def wave_from_series(t, eta, depth: float, omega_max: float, g: float = GRAVITY, **kw) -> "WaveField":
+    """The sea whose elevation at y = 0 is the given record ``eta`` [m] at uniform times ``t`` [s] (from
+    ``t[0]``): its Fourier components up to ``omega_max`` [rad/s], each travelling as a linear wave, so
+    the record is reproduced at y = 0 (periodically, with period its length; the mean is removed)."""
+    t, eta = np.asarray(t, float), np.asarray(eta, float)
+    if t.size < 8 or t.shape != eta.shape or not np.all(np.isfinite(t)) or not np.all(np.isfinite(eta)):
+        raise ParameterError("elevation_series", f"{t.size} points", "at least 8 finite pairs t:eta")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean():
+        raise ParameterError("elevation_series", "its times", "increasing and uniformly spaced")
+    n = t.size
+    X = np.fft.rfft(eta - eta.mean()) / n
+    w = 2 * math.pi * np.fft.rfftfreq(n, dt.mean())
+    amp = 2 * np.abs(X)
+    if n % 2 == 0:
+        amp[-1] /= 2                       # the Nyquist term appears once
+    # eta(t) = sum amp cos(w (t - t0) + arg X); the field's elevation at y = 0 is amp cos(phase - w t)
+    phase = -np.angle(X) + w * t[0]
+    keep = (w > 0) & (w <= omega_max) & (amp > 0)
+    if not np.any(keep):
+        raise ParameterError("elevation_series", "its spectrum", f"components between 0 and omega_max = {omega_max:g} rad/s")
+    return WaveField.from_components(w[keep], amp[keep], phase[keep], depth=depth, g=g, **kw)
+
+
 class WaveField:
     """Random sea by Borgman's equal-energy method, linear theory in finite depth.
 
@@ -183,13 +225,14 @@ class WaveField:
 
     @classmethod
     def from_components(cls, omega, amplitude, phase, depth: float = 500.0,
-                        stretching: str = "wheeler", g: float = GRAVITY) -> "WaveField":
+                        stretching: str = "wheeler", g: float = GRAVITY, ramp_time: float = 0.0,
+                        current=None) -> "WaveField":
         """A sea of given components: frequencies [rad/s], amplitudes [m], phases [rad].
 
         One component is a regular Airy wave; use it for tests and for
         deterministic design waves.
         """
-        wf = cls(None, depth=depth, stretching=stretching, g=g)
+        wf = cls(None, depth=depth, stretching=stretching, g=g, ramp_time=ramp_time, current=current)
         wf._set_components(np.atleast_1d(omega), np.atleast_1d(amplitude), np.atleast_1d(phase))
         wf.n_components = wf.omega.size
         wf.m0 = float(np.sum(wf.amplitude**2) / 2)
