@@ -19,7 +19,8 @@ byte for byte. So the comparison allows 1e-8 of the column's largest value for p
 columns, and 1e-9 relative plus 1e-12 absolute for the numbers of JSON files; text files must be
 identical. reproduce-quick.json was recorded again when the statistics' peak frequency of the
 free-vibration runs was made the PSD peak above the decaying mean, as the peaks listed beside it
-(0.01 Hz, the first bin, before; 0.1 Hz now). Each failure names the first line, column or key that differs.
+(0.01 Hz, the first bin, before; 0.1 Hz now). The SSP files were recorded again when the sea gained
+its spectrum_table and elevation_series parameters (two empty String parameters per sea, nothing else). Each failure names the first line, column or key that differs.
 """
 from __future__ import annotations
 
@@ -95,7 +96,8 @@ def _json_difference(a, b, where="") -> str | None:
                 return d
         return None
     if isinstance(a, float) and isinstance(b, (int, float)) and not isinstance(b, bool):
-        ok = a == b or abs(a - b) <= RTOL_JSON * max(abs(a), abs(b)) + ATOL_JSON
+        both_nan = a != a and b != b          # NaN (a quantity not resolved) is the same NaN
+        ok = both_nan or a == b or abs(a - b) <= RTOL_JSON * max(abs(a), abs(b)) + ATOL_JSON
         return None if ok else f"{where}: recorded {a!r}, now {b!r}"
     return None if a == b else f"{where}: recorded {a!r}, now {b!r}"
 
