@@ -69,8 +69,9 @@ def _cmd_run(args) -> int:
     for w in step_warnings(sc):
         print(f"tlp-cosim run: warning: {w}", file=sys.stderr)
     out = args.out or default_out_dir(sc, args.solver)
+    points = None if args.elevation_at is None else [float(y) for y in args.elevation_at.split(",") if y.strip()]
     res = api.run(sc, out, overwrite=args.overwrite, solver=args.solver, fmu_dir=args.fmu_dir,
-                  progress=not args.quiet, figure=not args.no_figure,
+                  progress=not args.quiet, figure=not args.no_figure, elevation_at=points,
                   log=(lambda *a: None) if args.quiet else (lambda m: print(m, file=sys.stderr)))
     if args.quiet:
         for w in res.warnings:          # warnings are shown even when quiet
@@ -295,6 +296,8 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--overwrite", action="store_true",
                    help="replace the results of another run in --out (refused otherwise)")
     r.add_argument("--no-figure", action="store_true", help="do not draw summary.png")
+    r.add_argument("--elevation-at", help="positions y [m] along the waves, e.g. -50,0,100: their wave elevation "
+                                          "into elevation.csv and results.nc")
     r.set_defaults(func=_cmd_run)
 
     m = sub.add_parser("modes", help="natural frequencies and mode shapes about the static equilibrium",

@@ -112,3 +112,20 @@ def test_a_regular_wave_reaches_the_run_through_the_fmus(fmu_dir, tmp_path):
     assert ts.eta_m.max() == pytest.approx(3.0, abs=1e-6) and ts.eta_m.min() == pytest.approx(-3.0, abs=1e-6)
     crests = ts.eta_m.index[(ts.eta_m.shift(1) < ts.eta_m) & (ts.eta_m.shift(-1) < ts.eta_m)]
     assert np.diff(crests.to_numpy()) == pytest.approx(12.0, abs=0.11)
+
+
+def test_the_elevation_at_named_points_is_the_runs_own_sea(sea, fmu_dir, tmp_path):
+    """At y = 0 it is the eta_m column the FMUs wrote, to the 10 digits the CSV keeps (the same wave
+    code, the same phases); elsewhere it travels: a regular wave half a wavelength on is its opposite."""
+    e = sea.elevation_at([0.0, -100.0])
+    np.testing.assert_allclose(e["eta_y0m_m"].to_numpy(), sea.timeseries.eta_m.to_numpy(), rtol=1e-9, atol=1e-12)
+    k = 2 * np.pi / 12.0
+    from fmus.waves.dispersion import wave_number
+    half = np.pi / wave_number(np.array([k]), 500.0, 9.81)[0]
+    r = tlp.run("case1", tmp_path / "reg", fmu_dir=fmu_dir, figure=False, elevation_at=[0.0, half],
+                waves={"spectrum": "regular", "Hs": 6.0, "Tp": 12.0}, run={"duration": 5.0})
+    ds = r.dataset
+    np.testing.assert_allclose(ds.eta_at_points_m.isel(point=1).values, -ds.eta_at_points_m.isel(point=0).values,
+                               atol=1e-9)
+    assert list(ds.point_y_m.values) == [0.0, pytest.approx(half)]
+    assert main(["run", "case1", "--duration", "1", "--elevation-at", "0,x", "--out", str(tmp_path / "bad")]) == 2

@@ -49,6 +49,12 @@ def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
         row = summary[summary["seed"] == r.key["seed"]].iloc[0]
         assert row["surge_m_std"] == pytest.approx(np.std(y), rel=1e-12)
         assert row["surge_m_max"] == pytest.approx(y.max(), rel=1e-12)
+        # fatigue per realisation: Miner's damage of the same window's axial stress
+        from fmus.tendon.properties import TendonProperties
+        from orchestrator.analysis.fatigue import miner_damage
+        T = d["top_tension_N"][d["time_s"] >= TRANSIENT]
+        want = miner_damage(T / TendonProperties().steel_area, d["time_s"][-1] - TRANSIENT)
+        assert row["tension_fatigue_damage_per_year"] == pytest.approx(want["damage_per_year"], rel=1e-9)
 
 
 def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_path):

@@ -138,6 +138,22 @@ class Results:
         from orchestrator.app.result_dataset import write_netcdf
         return write_netcdf(self.folder, path)
 
+    def elevation_at(self, points) -> "object":
+        """The wave elevation [m] at positions ``points`` (y [m] along the waves) at the run's output times,
+        as a DataFrame indexed by ``time_s`` with a column ``eta_y<y>m_m`` per point. The sea is the
+        run's own, rebuilt from its scenario by the same wave code the FMUs carry (bit for bit the
+        same components, phases and ramp), so any point can be asked for after the run."""
+        import numpy as np
+        import pandas as pd
+
+        from fmus.waves.sea_parameters import make_wave_field
+        pts = [float(y) for y in np.atleast_1d(points)]
+        if not pts or not all(np.isfinite(pts)):
+            raise ValueError(f"elevation points {points!r}: give finite positions y [m]")
+        field = make_wave_field(self.scenario["waves"])
+        t = self.timeseries.index.to_numpy(float)
+        return pd.DataFrame({f"eta_y{y:.10g}m_m": field.elevation(y, t) for y in pts}, index=self.timeseries.index)
+
     def plot(self, path: Path | None = None) -> Path:
         """Draw the summary figure (surge, pitch, tension, elevation and their PSDs) to ``path`` (default
         ``summary.png`` in the folder); returns its path."""
@@ -159,10 +175,12 @@ class Results:
 
 def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, *, overwrite: bool = False,
         progress: bool = False, fmu_dir: str | Path | None = None, solver: str = "cosim", figure: bool = True,
-        log=None, **sections) -> Results:
+        elevation_at=None, log=None, **sections) -> Results:
     """Run a scenario (see :func:`scenario` for ``source`` and ``sections``) into ``out`` (default
     ``results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>``) and return its :class:`Results`. A run
-    that breaks a model assumption returns its results up to there with ``status == "failed"``."""
+    that breaks a model assumption returns its results up to there with ``status == "failed"``.
+    ``elevation_at``: positions y [m] whose wave elevation is written to ``elevation.csv`` (and
+    ``results.nc``)."""
     sc = scenario(source, **sections)
     out = Path(out) if out is not None else default_out_dir(sc, solver)
     check_out_dir(out, sc, overwrite)
@@ -170,6 +188,8 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
                        log=log or (lambda *_: None))
     results = Results(out, res)
     if (out / "timeseries.csv").is_file():
+        if elevation_at is not None:
+            results.elevation_at(elevation_at).to_csv(out / "elevation.csv", float_format="%.10g")
         results.to_netcdf()
         if figure and len(results.timeseries) >= 2:
             results.plot()

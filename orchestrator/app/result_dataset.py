@@ -107,6 +107,14 @@ def build_dataset(folder: Path):
         ds["tendon_lateral_m"] = (("shape_time_s", "node"), y, {"units": "m", "long_name": "node lateral displacement"})
     if ts is not None and "top_tension_N" in ts and sc:
         _add_loads(ds, ts, sc, shape)
+    el = folder / "elevation.csv"
+    if el.is_file() and ts is not None:
+        import pandas as pd
+        e = pd.read_csv(el).set_index("time_s")
+        ys = [float(c[len("eta_y"):-len("m_m")]) for c in e.columns]
+        ds.coords["point_y_m"] = ("point", np.array(ys), {"units": "m", "long_name": "position along the waves"})
+        ds["eta_at_points_m"] = (("time_s", "point"), e.to_numpy(float),
+                                 {"units": "m", "long_name": "surface elevation at the named points"})
     ds.attrs.update({"title": f"tlp-cosim run {sc.get('scenario', {}).get('name', folder.name)}",
                      "source": "tlp-cosim (co-simulation of a tension leg platform from FMI 2.0 components)",
                      "status": run.get("status", "unknown"), "message": run.get("message", ""),

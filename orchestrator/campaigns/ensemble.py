@@ -50,7 +50,8 @@ __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemb
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
              (None, "tendon_probe_m")]
 SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
-                    "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m"]
+                    "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m",
+                    "tension_fatigue_damage_per_year"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
 # the extremes estimated across realisations: name, column, sign (-1: a minimum), unit
@@ -165,6 +166,7 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
     for _, n in RESPONSES:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
             row[f"{n}_{s}"] = math.nan
+    row["tension_fatigue_damage_per_year"] = math.nan
     path = run_dir / "timeseries.csv"
     if path.is_file():
         d = np.genfromtxt(path, delimiter=",", names=True)
@@ -181,7 +183,19 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                 for name, col, sign, _unit in EXTREMES:
                     row["extremes"][name] = extreme_sample(d[col][sel], dt, float(analysis["block_s"]),
                                                            failed=res.status == "failed", sign=sign)
+                row["tension_fatigue_damage_per_year"] = _axial_damage(sc, d["top_tension_N"][sel], row["window_s"])
     return row
+
+
+def _axial_damage(sc, tension, window_s: float) -> float:
+    """Miner's damage per year of the tendon's axial stress T / A_steel (orchestrator.analysis.fatigue;
+    the same at every height: the net buoyancy only shifts the mean)."""
+    from fmus.common.parameters import declared
+    from fmus.tendon.properties import TendonProperties
+    from orchestrator.analysis.fatigue import miner_damage
+    t = sc["tendon"]
+    props = TendonProperties.from_mapping({p.name: t[p.name] for p in declared(TendonProperties, fmi_only=True)})
+    return miner_damage(np.asarray(tension, float) / props.steel_area, window_s)["damage_per_year"]
 
 
 def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
@@ -265,6 +279,9 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
         for _, n in RESPONSES:
             m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
             g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
+        m, lo, hi = _ci_mean([r.get("tension_fatigue_damage_per_year", math.nan) for r in ok], level)
+        g.update({"tension_fatigue_damage_per_year_mean": m, "tension_fatigue_damage_per_year_ci_lo": lo,
+                  "tension_fatigue_damage_per_year_ci_hi": hi})
         used = [r for r in rs if r["status"] in ("completed", "failed") and r.get("extremes")]
         for name, _col, sign, unit in EXTREMES:
             samples = [r["extremes"][name] for r in used if name in r["extremes"]]
@@ -320,7 +337,7 @@ def _done(out: Path, r: Realisation) -> dict | None:
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
 
 
-ANALYSIS_VERSION = 3
+ANALYSIS_VERSION = 4
 """Raised when what a summary holds changes: a rerun then summarises the kept runs again."""
 
 
