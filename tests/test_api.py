@@ -60,16 +60,21 @@ def test_the_tendon_nodes_over_time_end_at_the_hinge_and_the_mwl_height_converts
     assert ds.hinge_z_mwl_m.values[0] == pytest.approx(470.0 - 500.0, abs=1e-3)
 
 
-def test_no_run_overwrites_another_unless_asked(sea, fmu_dir):
+def test_no_run_overwrites_another_unless_asked(fmu_dir, tmp_path):
+    folder = tmp_path / "run"
+    first = tlp.run("case1", folder, fmu_dir=fmu_dir, figure=False, run={"duration": 3.0})
     # the same scenario again into its folder: allowed (the same results)
-    again = tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, figure=False)
+    again = tlp.run(first.scenario, folder, fmu_dir=fmu_dir, figure=False)
     assert again.status == "completed"
     with pytest.raises(OutDirError, match="another run"):
-        tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, run={"duration": 2.0})
-    assert main(["run", "case1", "--duration", "2", "--out", str(sea.folder), "--fmu-dir", str(fmu_dir)]) == 2
-    assert tlp.open_results(sea.folder).end_time_s == pytest.approx(20.0)      # untouched
-    r = tlp.run(sea.scenario, sea.folder, fmu_dir=fmu_dir, overwrite=True, run={"duration": 2.0, "shape_interval": 1.0})
-    assert r.end_time_s == pytest.approx(2.0) and tlp.open_results(sea.folder).end_time_s == pytest.approx(2.0)
+        tlp.run(first.scenario, folder, fmu_dir=fmu_dir, run={"duration": 2.0})
+    assert main(["run", "case1", "--duration", "2", "--out", str(folder), "--fmu-dir", str(fmu_dir)]) == 2
+    assert tlp.open_results(folder).end_time_s == pytest.approx(3.0)      # untouched
+    r = tlp.run(first.scenario, folder, fmu_dir=fmu_dir, overwrite=True, figure=False, run={"duration": 2.0})
+    assert r.end_time_s == pytest.approx(2.0) and tlp.open_results(folder).end_time_s == pytest.approx(2.0)
+    (folder / "notes.txt").write_text("mine")
+    with pytest.raises(OutDirError, match="not a run's"):
+        tlp.run(r.scenario, folder, fmu_dir=fmu_dir)
 
 
 def test_run_many_and_open_results_and_the_plot_command(fmu_dir, tmp_path):
@@ -129,3 +134,9 @@ def test_the_elevation_at_named_points_is_the_runs_own_sea(sea, fmu_dir, tmp_pat
                                atol=1e-9)
     assert list(ds.point_y_m.values) == [0.0, pytest.approx(half)]
     assert main(["run", "case1", "--duration", "1", "--elevation-at", "0,x", "--out", str(tmp_path / "bad")]) == 2
+
+
+def test_the_plot_command_draws_the_tendon_loads_where_there_are_snapshots(sea):
+    assert main(["plot", str(sea.folder)]) == 0
+    assert (sea.folder / "summary.png").stat().st_size > 10000
+    assert (sea.folder / "tendon_loads.png").stat().st_size > 10000

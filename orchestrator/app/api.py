@@ -156,7 +156,9 @@ class Results:
 
     def plot(self, path: Path | None = None) -> Path:
         """Draw the summary figure (surge, pitch, tension, elevation and their PSDs) to ``path`` (default
-        ``summary.png`` in the folder); returns its path."""
+        ``summary.png`` in the folder) and, with tendon snapshots, ``tendon_loads`` beside it (the
+        envelopes of tension and bending moment along the tendon, and the fatigue damage); returns the
+        summary's path."""
         from orchestrator.app.run_figure import plot_summary
         sc = self.scenario
         try:
@@ -168,9 +170,14 @@ class Results:
         sea = "no waves" if free else f"waves on {sc['run']['forcing']}, Hs {sc['waves']['Hs']:g} m, seed {sc['waves']['seed']}"
         title = f"{sc.name}, {sc['tendon']['model']} tendon, {sea}: {self.status} at t = {self.end_time_s:g} s"
         # a free vibration is analysed whole; a sea from the end of its ramp
-        return plot_summary(self.timeseries, path or self.folder / "summary.png", title,
-                            start_s=0.0 if free else float(sc["waves"]["ramp_time"]), slowest_period_s=slowest,
-                            slack_margin_N=0.0)
+        out = plot_summary(self.timeseries, path or self.folder / "summary.png", title,
+                           start_s=0.0 if free else float(sc["waves"]["ramp_time"]), slowest_period_s=slowest,
+                           slack_margin_N=0.0)
+        ds = self.dataset
+        if "tendon_effective_tension_min_N" in ds and ds.sizes.get("shape_time_s", 0) >= 2:
+            from orchestrator.app.run_figure import plot_tendon_loads
+            plot_tendon_loads(ds, Path(out).with_name("tendon_loads" + Path(out).suffix), title)
+        return out
 
 
 def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, *, overwrite: bool = False,

@@ -14,7 +14,7 @@ import numpy as np
 
 from orchestrator.analysis.response_statistics import psd_segment, welch_psd
 
-__all__ = ["PANELS", "plot_summary"]
+__all__ = ["PANELS", "plot_summary", "plot_tendon_loads"]
 
 # column (None: the tendon's probe column), label, unit, scale for display
 PANELS = (("hull_surge_m", "hull surge", "m", 1.0), ("hull_pitch_rad", "hull pitch", "rad", 1.0),
@@ -63,6 +63,42 @@ def plot_summary(ts, path: Path, title: str, start_s: float = 0.0, slowest_perio
     if start_s > 0:
         for a in ax[:, 0]:
             a.axvline(start_s, color="0.5", lw=0.6, ls=":")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_tendon_loads(ds, path: Path, title: str) -> Path:
+    """The loads along the tendon from a run's dataset (``orchestrator.app.result_dataset``): the
+    envelopes of the effective tension and of the bending moment against the height, and the fatigue
+    damage per year at each node (``tendon_loads.png``)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    h = ds.tendon_height_m.mean("shape_time_s").values
+    fig, ax = plt.subplots(1, 3, figsize=(12, 5.5), sharey=True)
+    te_min, te_max = ds.tendon_effective_tension_min_N.values, ds.tendon_effective_tension_max_N.values
+    ax[0].fill_betweenx(h, te_min * 1e-6, te_max * 1e-6, alpha=0.3, label="min to max")
+    ax[0].plot(ds.tendon_effective_tension_N.mean("shape_time_s").values * 1e-6, h, lw=1, label="mean")
+    ax[0].set_xlabel("effective tension [MN]")
+    ax[0].set_ylabel("height above the sea floor [m]")
+    m_min, m_max = ds.tendon_bending_moment_min_Nm.values, ds.tendon_bending_moment_max_Nm.values
+    ax[1].fill_betweenx(h, m_min * 1e-3, m_max * 1e-3, alpha=0.3, color="C1", label="min to max")
+    ax[1].plot(ds.tendon_bending_moment_std_Nm.values * 1e-3, h, lw=1, color="C1", ls="--", label="std")
+    ax[1].set_xlabel("bending moment [kN m]")
+    dmg = ds.tendon_fatigue_damage_per_year.values
+    ax[2].plot(dmg, h, lw=1, color="C3")
+    if dmg.min() > 0 and dmg.max() / dmg.min() > 100:       # a log axis only where the damage spans decades
+        ax[2].set_xscale("log")
+    ax[2].set_xlabel("fatigue damage per year (Miner, outer fibre)")
+    for a in ax:
+        a.grid(alpha=0.3, which="both")
+    ax[0].legend(fontsize=8)
+    ax[1].legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = Path(path)

@@ -103,7 +103,8 @@ def default_out_dir(sc, solver: str) -> Path:
     return Path("results") / f"{sc.name}_{tag}_{r['forcing']}_hs{w['Hs']:g}_seed{w['seed']}"
 
 
-RESULT_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json", "results.nc", "summary.png", "elevation.csv")
+RESULT_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json", "results.nc", "summary.png", "elevation.csv",
+                "tendon_loads.png")
 """What a run writes into its folder: a new run removes them first, so that nothing of an earlier
 run is ever read as this one's."""
 
