@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates
+from orchestrator.analysis.extreme_estimates import extreme_estimates
 from orchestrator.analysis.extreme_samples import block_length, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
 from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
@@ -298,11 +298,6 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
             g.setdefault("block_s", est.get("block_s", math.nan))
         out.append(g)
     return out
-
-
-def extreme_columns(durations=(10800.0,)) -> list[str]:
-    """The MPM columns of ``ensemble_statistics.csv`` for the given durations (documentation, tests)."""
-    return [f"{name}_{m}_mpm_{D:g}s_{unit}" for name, _, _, unit in EXTREMES for m in METHODS for D in durations]
 
 
 def _write_csv(path: Path, rows: list[dict], columns=None):
