@@ -204,6 +204,27 @@ def _cmd_export_ssp(args) -> int:
     return 0
 
 
+def _cmd_export_osp(args) -> int:
+    from pathlib import Path
+
+    from orchestrator.app import build as _build
+    from orchestrator.app.runner import ensure_fmus
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.export.ssp import export_osp
+
+    sc = load_scenario(args.scenario).with_overrides({
+        "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
+        "run": {"forcing": args.forcing, "duration": args.duration}, "build": {"tendon_nodes": args.nodes}})
+    if not 0 < args.dt <= 1.0:
+        raise ValueError(f"--dt {args.dt}: the step must be in (0, 1] s")
+    fmu_dir = args.fmu_dir or ensure_fmus(_build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"]),
+                                          log=lambda m: print(m, file=sys.stderr))
+    path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt)
+    print(f"{path}: OSP system structure of {sc.name} for a fixed step of {args.dt:g} s, beside its FMUs; run it "
+          f"with libcosim (CosimExecution.from_osp_config_file, or cosim run {path.parent}) (docs/other-tools.md)")
+    return 0
+
+
 def _cmd_show(args) -> int:
     from orchestrator.app import toml_io
     from orchestrator.app.scenario import load_scenario
@@ -381,6 +402,21 @@ def make_parser() -> argparse.ArgumentParser:
     pl.add_argument("folder", help="a result folder (with run.json and timeseries.csv)")
     pl.add_argument("--out", help="the figure's file (default: FOLDER/summary.png; .png, .pdf or .svg)")
     pl.set_defaults(func=_cmd_plot)
+
+    xo = sub.add_parser("export-osp", help="write the coupled system as an OSP system structure for libcosim",
+                        description="Write OspSystemStructure.xml and the FMUs of a scenario into a folder, the "
+                                    "Open Simulation Platform's own configuration format (libcosim, cosim CLI).")
+    xo.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
+    xo.add_argument("--dt", type=float, default=0.005, help="the fixed step [s] (default: %(default)s)")
+    xo.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
+    xo.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
+    xo.add_argument("--hs", type=float, help="significant wave height [m]")
+    xo.add_argument("--seed", type=int, help="seed of the random phases")
+    xo.add_argument("--duration", type=float, help="end time written into the structure [s]")
+    xo.add_argument("--nodes", type=int, help="tendon nodes")
+    xo.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    xo.add_argument("--out", help="the folder to write (default: <scenario>-osp)")
+    xo.set_defaults(func=_cmd_export_osp)
 
     sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",
                         description="Print the scenario as the run would see it: the preset or file with every "

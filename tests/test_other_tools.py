@@ -127,3 +127,29 @@ def test_every_fmu_and_two_instances_of_one_in_a_single_process(fmu_dir):
     finally:
         for s in (*slaves.values(), h2, h3):
             s.close()
+
+
+def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir, scenario, ours, tmp_path):
+    """OspSystemStructure.xml (tlp-cosim export-osp), libcosim's own configuration format: it loads with
+    CosimExecution.from_osp_config_file and gives the SSP's hull surge, which is our master's, to the
+    digits the CSV keeps."""
+    pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from orchestrator.cli import main
+    log_output_level(CosimLogLevel.ERROR)
+    assert main(["export-osp", "light-hull", "--dt", str(H), "--duration", str(T), "--fmu-dir", str(fmu_dir),
+                 "--out", str(tmp_path / "osp")]) == 0
+    assert sorted(p.name for p in (tmp_path / "osp").iterdir()) == ["OspSystemStructure.xml", "TlpHull.fmu",
+                                                                    "TlpTendonBeam.fmu", "TlpWaves.fmu"]
+    ex = CosimExecution.from_osp_config_file(str(tmp_path / "osp"))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    idx = ex.slave_index_from_instance_name("hull")
+    vr = next(v.reference for v in ex.slave_variables(idx) if v.name.decode() == "hinge_y")
+    theirs = []
+    for _ in range(ours.size):
+        assert ex.step(1)
+        theirs.append(obs.last_real_values(idx, [vr])[0])
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)

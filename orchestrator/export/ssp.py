@@ -31,7 +31,7 @@ from xml.etree.ElementTree import Element, SubElement, indent, register_namespac
 from fmus.common.units import BASE_UNITS
 from orchestrator.engine.coupling import JACOBI
 
-__all__ = ["export_ssp", "NS", "parameter_values"]
+__all__ = ["export_ssp", "export_osp", "NS", "OSP_NS", "parameter_values"]
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -176,3 +176,47 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
                 z.write(paths[comp], f"resources/{paths[comp].name}")
         shutil.move(str(t), out)
     return out
+
+
+OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+
+
+def export_osp(sc, out_dir: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None) -> Path:
+    """Write ``sc`` as an Open Simulation Platform system structure: ``out_dir/OspSystemStructure.xml``
+    beside copies of the three FMUs, the form libcosim's own configuration loader
+    (``CosimExecution.from_osp_config_file``) and the ``cosim`` command line take. The same system as
+    :func:`export_ssp`: the same initial values (String ones too: libcosim sets them), the same
+    connections, a fixed step ``step`` [s] (libcosim's ``fixedStep`` algorithm: the explicit exchange)."""
+    out_dir = Path(out_dir)
+    values, conns, info = parameter_values(sc, fmu_dir, step)
+    tables, paths = info["variables"], info["paths"]
+    root = Element(f"{{{OSP_NS}}}OspSystemStructure", {"version": "0.1"})
+    SubElement(root, f"{{{OSP_NS}}}StartTime").text = "0.0"
+    SubElement(root, f"{{{OSP_NS}}}EndTime").text = repr(float(stop_time or sc["run"]["duration"]))
+    SubElement(root, f"{{{OSP_NS}}}BaseStepSize").text = repr(float(step))
+    SubElement(root, f"{{{OSP_NS}}}Algorithm").text = "fixedStep"
+    sims = SubElement(root, f"{{{OSP_NS}}}Simulators")
+    for comp in ("waves", "hull", "tendon"):
+        s = SubElement(sims, f"{{{OSP_NS}}}Simulator", {"name": comp, "source": paths[comp].name,
+                                                          "stepSize": repr(float(step))})
+        iv = SubElement(s, f"{{{OSP_NS}}}InitialValues")
+        for var, val in sorted(values[comp].items()):
+            typ = _SSV_TYPE[tables[comp][var].type]
+            el = SubElement(SubElement(iv, f"{{{OSP_NS}}}InitialValue", {"variable": var}), f"{{{OSP_NS}}}{typ}")
+            el.set("value", "true" if typ == "Boolean" and val else "false" if typ == "Boolean" else
+                   str(int(val)) if typ == "Integer" else repr(float(val)) if typ == "Real" else str(val))
+    cx = SubElement(root, f"{{{OSP_NS}}}Connections")
+    for src, dst in conns:
+        sf, sv = src.split(".", 1)
+        df, dv = dst.split(".", 1)
+        vc = SubElement(cx, f"{{{OSP_NS}}}VariableConnection")
+        SubElement(vc, f"{{{OSP_NS}}}Variable", {"simulator": sf, "name": sv})
+        SubElement(vc, f"{{{OSP_NS}}}Variable", {"simulator": df, "name": dv})
+    register_namespace("", OSP_NS)
+    indent(root)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for comp in ("waves", "hull", "tendon"):
+        shutil.copy(paths[comp], out_dir / paths[comp].name)
+    path = out_dir / "OspSystemStructure.xml"
+    path.write_bytes(b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8"))
+    return path
