@@ -6,7 +6,7 @@
     res = tlp.run(sc, "results/case1-hs6")          # or tlp.run("case1", ...)
     res.timeseries                                   # pandas DataFrame, index time_s, SI columns
     res.dataset                                      # xarray Dataset: units, tendon nodes, scenario
-    res.plot()                                       # the summary figure (matplotlib Figure file)
+    res.plot()                                       # draws summary.png (and tendon_loads.png), returns its path
     res.status, res.message, res.scenario, res.diagnostics
 
     tlp.open_results("results/case1-hs6")            # the same object from a folder written earlier
@@ -27,8 +27,6 @@ from orchestrator.app.runner import RESULT_FILES, OutDirError, default_out_dir, 
 from orchestrator.app.scenario import Scenario, load_scenario, scenario_from_data
 
 __all__ = ["scenario", "run", "run_many", "open_results", "Results", "check_out_dir"]
-
-OUR_FILES = RESULT_FILES
 
 
 def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
@@ -63,7 +61,7 @@ def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False) -> None:
     present = [p.name for p in out.iterdir() if not p.name.startswith(".")]
     if not present:
         return
-    foreign = [n for n in present if n not in OUR_FILES]
+    foreign = [n for n in present if n not in RESULT_FILES]
     if foreign:
         raise OutDirError(f"result folder {out}: holds files that are not a run's ({', '.join(sorted(foreign)[:3])}"
                           f"{' ...' if len(foreign) > 3 else ''}): give another folder, or overwrite")
