@@ -35,8 +35,9 @@ POT_QUANTILE = 0.9
 """The threshold is this quantile of the pooled cycle peaks: a tenth of the cycles exceed it. On a
 Gaussian response of a slow mode and wave-frequency motion (tests/test_extreme_estimates.py), 20
 records of 600 s, the 95 % interval of the 3-hour level covered 85, 91, 93 and 96 % with the
-quantile at 0.6, 0.7, 0.8 and 0.9 (80 ensembles each): lower thresholds hold peaks the Pareto law
-does not yet describe."""
+quantile at 0.6, 0.7, 0.8 and 0.9 (80 ensembles each, one seed), and 87-89 % at 0.9 over 150
+ensembles of another: lower thresholds hold peaks the Pareto law does not yet describe, and
+neighbouring cycles' peaks are not independent, as the likelihood takes them to be."""
 MIN_EXCEEDANCES = 30
 """Fewer excesses than this give no estimate (NaN): the shape would be a guess."""
 XI_BOUNDS = (-0.5, 0.5)
