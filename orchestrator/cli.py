@@ -47,6 +47,23 @@ def _add_sea_options(p, tp: bool = True) -> None:
                                    "value for Hs and Tp (default: the scenario's, 3.3)")
 
 
+def _add_export_options(p, duration_help: str, out_help: str) -> None:
+    """The options of export-ssp and export-osp: the scenario, the importer's step, the sea, the FMUs."""
+    from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
+    p.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
+    p.add_argument("--dt", type=float, default=0.005, help="the importer's fixed step [s] (default: %(default)s)")
+    p.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
+    p.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
+    p.add_argument("--hs", type=float, help="significant wave height [m]")
+    _add_sea_options(p)
+    p.add_argument("--seed", type=int, help="seed of the random phases")
+    p.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
+    p.add_argument("--duration", type=float, help=duration_help)
+    p.add_argument("--nodes", type=int, help="tendon nodes")
+    p.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    p.add_argument("--out", help=out_help)
+
+
 def _sea_overrides(args, tp: bool = True) -> dict:
     return {"spectrum": args.spectrum, "gamma": _gamma(args.gamma), **({"Tp": args.tp} if tp else {})}
 
@@ -181,13 +198,11 @@ def _cmd_ensemble(args) -> int:
     return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
 
 
-def _cmd_export_ssp(args) -> int:
-    from pathlib import Path
-
+def _export_setup(args):
+    """The scenario and the FMU folder of export-ssp and export-osp (the same options for both)."""
     from orchestrator.app import build as _build
     from orchestrator.app.runner import ensure_fmus
     from orchestrator.app.scenario import load_scenario
-    from orchestrator.export.ssp import export_ssp
 
     sc = load_scenario(args.scenario).with_overrides({
         "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed, **_sea_overrides(args)},
@@ -197,6 +212,14 @@ def _cmd_export_ssp(args) -> int:
         raise ValueError(f"--dt {args.dt}: the step must be in (0, 1] s")
     fmu_dir = args.fmu_dir or ensure_fmus(_build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"]),
                                           log=lambda m: print(m, file=sys.stderr))
+    return sc, fmu_dir
+
+
+def _cmd_export_ssp(args) -> int:
+    from pathlib import Path
+
+    from orchestrator.export.ssp import export_ssp
+    sc, fmu_dir = _export_setup(args)
     out = Path(args.out or f"{sc.name}.ssp")
     export_ssp(sc, out, fmu_dir, step=args.dt)
     print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange); "
@@ -207,18 +230,8 @@ def _cmd_export_ssp(args) -> int:
 def _cmd_export_osp(args) -> int:
     from pathlib import Path
 
-    from orchestrator.app import build as _build
-    from orchestrator.app.runner import ensure_fmus
-    from orchestrator.app.scenario import load_scenario
     from orchestrator.export.ssp import export_osp
-
-    sc = load_scenario(args.scenario).with_overrides({
-        "tendon": {"model": args.tendon}, "waves": {"Hs": args.hs, "seed": args.seed},
-        "run": {"forcing": args.forcing, "duration": args.duration}, "build": {"tendon_nodes": args.nodes}})
-    if not 0 < args.dt <= 1.0:
-        raise ValueError(f"--dt {args.dt}: the step must be in (0, 1] s")
-    fmu_dir = args.fmu_dir or ensure_fmus(_build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"]),
-                                          log=lambda m: print(m, file=sys.stderr))
+    sc, fmu_dir = _export_setup(args)
     path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt)
     print(f"{path}: OSP system structure of {sc.name} for a fixed step of {args.dt:g} s, beside its FMUs; run it "
           f"with libcosim (CosimExecution.from_osp_config_file, or cosim run {path.parent}) (docs/other-tools.md)")
@@ -376,18 +389,8 @@ def make_parser() -> argparse.ArgumentParser:
     x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
                        description="Write SystemStructure.ssd, the FMUs and the parameter set of a scenario into "
                                    "an .ssp file (SSP 1.0) for a generic fixed-step master (libcosim, fmpy).")
-    x.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
-    x.add_argument("--dt", type=float, default=0.005, help="the importer's fixed step [s] (default: %(default)s)")
-    x.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
-    x.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
-    x.add_argument("--hs", type=float, help="significant wave height [m]")
-    _add_sea_options(x)
-    x.add_argument("--seed", type=int, help="seed of the random phases")
-    x.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
-    x.add_argument("--duration", type=float, help="stop time written as the default experiment [s]")
-    x.add_argument("--nodes", type=int, help="tendon nodes")
-    x.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
-    x.add_argument("--out", help="the .ssp file to write (default: <scenario>.ssp)")
+    _add_export_options(x, "stop time written as the default experiment [s]",
+                        "the .ssp file to write (default: <scenario>.ssp)")
     x.set_defaults(func=_cmd_export_ssp)
 
     sc = sub.add_parser("schema", help="the JSON Schema of a scenario file, for editors that check TOML",
@@ -406,16 +409,7 @@ def make_parser() -> argparse.ArgumentParser:
     xo = sub.add_parser("export-osp", help="write the coupled system as an OSP system structure for libcosim",
                         description="Write OspSystemStructure.xml and the FMUs of a scenario into a folder, the "
                                     "Open Simulation Platform's own configuration format (libcosim, cosim CLI).")
-    xo.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
-    xo.add_argument("--dt", type=float, default=0.005, help="the fixed step [s] (default: %(default)s)")
-    xo.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
-    xo.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
-    xo.add_argument("--hs", type=float, help="significant wave height [m]")
-    xo.add_argument("--seed", type=int, help="seed of the random phases")
-    xo.add_argument("--duration", type=float, help="end time written into the structure [s]")
-    xo.add_argument("--nodes", type=int, help="tendon nodes")
-    xo.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
-    xo.add_argument("--out", help="the folder to write (default: <scenario>-osp)")
+    _add_export_options(xo, "end time written into the structure [s]", "the folder to write (default: <scenario>-osp)")
     xo.set_defaults(func=_cmd_export_osp)
 
     sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",

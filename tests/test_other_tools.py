@@ -73,21 +73,27 @@ def test_fmpy_ssp_runner_matches_our_master_to_rounding(ssp, ours):
     assert np.max(np.abs(ours)) > 1.0     # it moved: a 2 m free vibration, not a rest state
 
 
-def test_libcosim_matches_our_master_to_rounding(ssp, ours):
-    pytest.importorskip("libcosimpy")
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+def _libcosim_hull_surge(ex, steps: int) -> list:
+    """The hull's hinge_y after each of ``steps`` steps of a libcosim execution."""
     from libcosimpy.CosimObserver import CosimObserver
-    log_output_level(CosimLogLevel.ERROR)
-    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(H * 1e9)))
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
     idx = ex.slave_index_from_instance_name("hull")
     vr = next(v.reference for v in ex.slave_variables(idx) if v.name.decode() == "hinge_y")
-    theirs = []
-    for _ in range(ours.size):
+    out = []
+    for _ in range(steps):
         assert ex.step(1)
-        theirs.append(obs.last_real_values(idx, [vr])[0])
+        out.append(obs.last_real_values(idx, [vr])[0])
+    return out
+
+
+def test_libcosim_matches_our_master_to_rounding(ssp, ours):
+    pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(H * 1e9)))
+    theirs = _libcosim_hull_surge(ex, ours.size)
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)
 
 
@@ -136,7 +142,6 @@ def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir,
     pytest.importorskip("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
     from orchestrator.cli import main
     log_output_level(CosimLogLevel.ERROR)
     assert main(["export-osp", "light-hull", "--dt", str(H), "--duration", str(T), "--fmu-dir", str(fmu_dir),
@@ -144,12 +149,5 @@ def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir,
     assert sorted(p.name for p in (tmp_path / "osp").iterdir()) == ["OspSystemStructure.xml", "TlpHull.fmu",
                                                                     "TlpTendonBeam.fmu", "TlpWaves.fmu"]
     ex = CosimExecution.from_osp_config_file(str(tmp_path / "osp"))
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(obs)
-    idx = ex.slave_index_from_instance_name("hull")
-    vr = next(v.reference for v in ex.slave_variables(idx) if v.name.decode() == "hinge_y")
-    theirs = []
-    for _ in range(ours.size):
-        assert ex.step(1)
-        theirs.append(obs.last_real_values(idx, [vr])[0])
+    theirs = _libcosim_hull_surge(ex, ours.size)
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)

@@ -131,13 +131,11 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     """The anchor tension, the effective tension and bending moment at every node over time with their
     envelopes (with tendon snapshots), and Miner's fatigue damage (orchestrator.analysis.tendon_loads,
     orchestrator.analysis.fatigue)."""
-    from fmus.common.parameters import declared
-    from fmus.tendon.properties import TendonProperties
     from orchestrator.analysis.fatigue import miner_damage
     from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_stress
-    t = sc["tendon"]
-    props = TendonProperties.from_mapping({p.name: t[p.name] for p in declared(TendonProperties, fmi_only=True)})
-    beam = t["model"] == "beam"
+    from orchestrator.app.scenario import scenario_from_data
+    props = scenario_from_data(sc, "run.json").beam_properties()
+    beam = sc["tendon"]["model"] == "beam"
     q = props.net_buoyancy if beam else 0.0          # the massless spring carries one tension
     top = ts["top_tension_N"].to_numpy(float)
     tt = ts.index.to_numpy(float)

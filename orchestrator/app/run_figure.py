@@ -16,6 +16,17 @@ from orchestrator.analysis.response_statistics import psd_segment, welch_psd
 
 __all__ = ["PANELS", "plot_summary", "plot_tendon_loads"]
 
+
+def _save(fig, path: Path, title: str) -> Path:
+    import matplotlib.pyplot as plt
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
 # column (None: the tendon's probe column), label, unit, scale for display
 PANELS = (("hull_surge_m", "hull surge", "m", 1.0), ("hull_pitch_rad", "hull pitch", "rad", 1.0),
           ("top_tension_N", "top tension", "MN", 1e-6), ("eta_m", "wave elevation at y = 0", "m", 1.0))
@@ -63,13 +74,7 @@ def plot_summary(ts, path: Path, title: str, start_s: float = 0.0, slowest_perio
     if start_s > 0:
         for a in ax[:, 0]:
             a.axvline(start_s, color="0.5", lw=0.6, ls=":")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)
 
 
 def plot_tendon_loads(ds, path: Path, title: str) -> Path:
@@ -99,10 +104,4 @@ def plot_tendon_loads(ds, path: Path, title: str) -> Path:
         a.grid(alpha=0.3, which="both")
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)

@@ -190,12 +190,8 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
 def _axial_damage(sc, tension, window_s: float) -> float:
     """Miner's damage per year of the tendon's axial stress T / A_steel (orchestrator.analysis.fatigue;
     the same at every height: the net buoyancy only shifts the mean)."""
-    from fmus.common.parameters import declared
-    from fmus.tendon.properties import TendonProperties
     from orchestrator.analysis.fatigue import miner_damage
-    t = sc["tendon"]
-    props = TendonProperties.from_mapping({p.name: t[p.name] for p in declared(TendonProperties, fmi_only=True)})
-    return miner_damage(np.asarray(tension, float) / props.steel_area, window_s)["damage_per_year"]
+    return miner_damage(np.asarray(tension, float) / sc.beam_properties().steel_area, window_s)["damage_per_year"]
 
 
 def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
