@@ -76,10 +76,16 @@ def _start(out, seeds, workers, fmu_dir):
                             cwd=Path(__file__).parents[1])
 
 
+def _finished(out):
+    """The summaries of finished runs: a run is written in a hidden ".partial" folder, then renamed."""
+    runs = out / "runs"
+    return [p for p in runs.glob("*/summary.json") if not p.parent.name.startswith(".")] if runs.is_dir() else []
+
+
 def _wait_for_done(out, n, proc, timeout=180):
     t0 = time.time()
     while time.time() - t0 < timeout:
-        done = list((out / "runs").glob("*/summary.json")) if (out / "runs").is_dir() else []
+        done = _finished(out)
         if len(done) >= n:
             return done
         assert proc.poll() is None, proc.communicate()
@@ -110,8 +116,7 @@ def test_an_interrupted_ensemble_keeps_what_it_finished_and_the_rerun_completes_
     first = _wait_for_done(out, 1, proc)
     os.killpg(proc.pid, signal.SIGKILL)          # the master and its workers, mid-realisation
     proc.wait()
-    finished = {p.parent.name: p.parent.joinpath("timeseries.csv").read_bytes() for p in
-                (out / "runs").glob("*/summary.json")}
+    finished = {p.parent.name: p.parent.joinpath("timeseries.csv").read_bytes() for p in _finished(out)}
     assert len(finished) >= len(first)
     assert len(finished) < 4
     # every folder without a leading dot is complete: the partial ones are hidden and never counted
@@ -123,7 +128,7 @@ def test_an_interrupted_ensemble_keeps_what_it_finished_and_the_rerun_completes_
     assert f"{len(finished)} already done" in stderr
     for tag, data in finished.items():
         assert (out / "runs" / tag / "timeseries.csv").read_bytes() == data
-    assert len(list((out / "runs").glob("*/summary.json"))) == 4
+    assert len(_finished(out)) == 4
     assert not list((out / "runs").glob(".*.partial-*"))
 
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from fmus.common.jit import kernel
 
-__all__ = ["hht_coefficients", "newmark_predictor", "TRAPEZOIDAL"]
+__all__ = ["hht_coefficients", "newmark_predictor", "hermite", "TRAPEZOIDAL"]
 
 TRAPEZOIDAL = (0.25, 0.5)   # (beta, gamma) of alpha = 0
 
@@ -38,3 +38,23 @@ def hht_coefficients(alpha):
 def newmark_predictor(q, qd, a, dt, beta, gamma):
     """(q_h, q'_h): the parts of the new state known before the new accelerations (arrays)."""
     return q + dt * qd + dt * dt * (0.5 - beta) * a, qd + dt * (1 - gamma) * a
+
+
+@kernel
+def hermite(s, H, h):
+    """Cubic Hermite basis on [0, 1] and its first two time derivatives (step H) into h (3 x 4):
+    rows value, rate, accel; columns the weights of (x0, v0, x1, v1). The path a body's prescribed
+    point follows over a step from its start state to a given end state (the hull's hinge, the
+    tendon's top)."""
+    h[0, 0] = 2 * s**3 - 3 * s**2 + 1
+    h[0, 1] = (s**3 - 2 * s**2 + s) * H
+    h[0, 2] = -2 * s**3 + 3 * s**2
+    h[0, 3] = (s**3 - s**2) * H
+    h[1, 0] = (6 * s**2 - 6 * s) / H
+    h[1, 1] = 3 * s**2 - 4 * s + 1
+    h[1, 2] = (-6 * s**2 + 6 * s) / H
+    h[1, 3] = 3 * s**2 - 2 * s
+    h[2, 0] = (12 * s - 6) / H**2
+    h[2, 1] = (6 * s - 4) / H
+    h[2, 2] = (-12 * s + 6) / H**2
+    h[2, 3] = (6 * s - 2) / H

@@ -17,36 +17,27 @@ Each mode answers the same four questions of one macro step
 - ``prescribed`` (``PRESCRIBED``): the hinge follows the cubic Hermite path
   to a given end state; only the pitch is integrated; the step-average force
   on the tendon and its derivative in the end state (the impedance) come out.
+- ``mixed`` (``MIXED``): the hinge height follows the Hermite path to a given
+  end height (the tendon's, whose inextensible length sets it), the lateral
+  hinge force is held (the tendon's reaction); surge and pitch are
+  integrated; the step-average top tension comes out. The partner of a
+  tendon that takes the hull's lateral motion (``fmus/tendon/beam.py``,
+  ``top_path``): the explicit pairing that is stable for a heavy hull
+  (docs/coupling.md).
 """
 from __future__ import annotations
 
 
 from fmus.common.jit import kernel
-from fmus.common.time_integration import newmark_predictor
+from fmus.common.time_integration import hermite, newmark_predictor
 from fmus.hull.small_linalg import dot, matmul, solve3m, solve3v
 
-__all__ = ["HINGE_MODES", "FREE", "FIXED", "PRESCRIBED", "hermite"]
+__all__ = ["HINGE_MODES", "FREE", "FIXED", "PRESCRIBED", "MIXED", "PRESCRIBED_COORDINATES"]
 
-HINGE_MODES = ("free", "fixed", "prescribed")
-FREE, FIXED, PRESCRIBED = 0, 1, 2
-
-
-@kernel
-def hermite(s, H, h):
-    """Cubic Hermite basis on [0, 1] and its first two time derivatives (step H) into h (3 x 4):
-    rows value, rate, accel; columns the weights of (x0, v0, x1, v1)."""
-    h[0, 0] = 2 * s**3 - 3 * s**2 + 1
-    h[0, 1] = (s**3 - 2 * s**2 + s) * H
-    h[0, 2] = -2 * s**3 + 3 * s**2
-    h[0, 3] = (s**3 - s**2) * H
-    h[1, 0] = (6 * s**2 - 6 * s) / H
-    h[1, 1] = 3 * s**2 - 4 * s + 1
-    h[1, 2] = (-6 * s**2 + 6 * s) / H
-    h[1, 3] = 3 * s**2 - 2 * s
-    h[2, 0] = (12 * s - 6) / H**2
-    h[2, 1] = (6 * s - 4) / H
-    h[2, 2] = (-12 * s + 6) / H**2
-    h[2, 3] = (6 * s - 2) / H
+HINGE_MODES = ("free", "fixed", "prescribed", "mixed")
+FREE, FIXED, PRESCRIBED, MIXED = 0, 1, 2, 3
+# how many of the leading coordinates (X, Y) follow the path, per mode
+PRESCRIBED_COORDINATES = (0, 0, 2, 1)
 
 
 # ---------------------------------------------------------------------- free: force in, motion out
@@ -93,6 +84,37 @@ def fixed_reaction(M_end, a, Q1, reaction):
     """The hinge supplies what the X and Y rows lack: reaction R on the hull = M a - Q; on the tendon -R."""
     Rh = matmul(M_end, a) - Q1
     reaction[0], reaction[1] = -Rh[0], -Rh[1]
+
+
+# ---------------------------------------------------------------------- mixed: height and lateral force in
+@kernel
+def mixed_start(Mm, Q0, Qh, path, hb, dt, dt_macro, a, impulse):
+    """The hinge height's acceleration on its path; surge and pitch accelerate under the held lateral
+    force; the tension impulse's first trapezoid."""
+    hermite(0.0, dt_macro, hb)
+    a[0] = dot(path[0], hb[2])
+    r1 = Q0[1] + Qh[1] - Mm[1, 0] * a[0]
+    r2 = Q0[2] + Qh[2] - Mm[2, 0] * a[0]
+    det = Mm[1, 1] * Mm[2, 2] - Mm[1, 2] * Mm[2, 1]
+    a[1] = (Mm[2, 2] * r1 - Mm[1, 2] * r2) / det
+    a[2] = (Mm[1, 1] * r2 - Mm[2, 1] * r1) / det
+    impulse[0] = 0.5 * dt * (Mm[0, 0] * a[0] + Mm[0, 1] * a[1] + Mm[0, 2] * a[2] - Q0[0])
+
+
+@kernel
+def mixed_update(J, R, da):
+    """Surge and pitch accelerations move; the height's is the path's."""
+    det = J[1, 1] * J[2, 2] - J[1, 2] * J[2, 1]
+    da[0] = 0.0
+    da[1] = (-J[2, 2] * R[1] + J[1, 2] * R[2]) / det
+    da[2] = (-J[1, 1] * R[2] + J[2, 1] * R[1]) / det
+
+
+@kernel
+def mixed_impulse(last, M1, a1, Q1, dt, impulse):
+    """The vertical reaction's trapezoid of this substep (half weight on the ``last``)."""
+    wgt = 0.5 * dt if last else dt
+    impulse[0] += wgt * (M1[0, 0] * a1[0] + M1[0, 1] * a1[1] + M1[0, 2] * a1[2] - Q1[0])
 
 
 # ---------------------------------------------------------------------- prescribed: motion in, force out

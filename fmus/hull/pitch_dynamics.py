@@ -32,6 +32,11 @@ Two ways to run it:
   2 x 4). The partner of the motion/force coupling, where the hull takes the
   tendon top's motion: the light hull of Case 1 then never moves as a free
   body, whose pitch about its centre of mass no step resolves.
+- ``hinge="mixed"``: the hinge height follows the cubic path to a given end
+  height, the lateral hinge force is held; surge and pitch are integrated,
+  and out comes the step-average top tension. The partner of a tendon that
+  takes the hull's lateral motion and its tension: the explicit exchange a
+  generic FMI master can run stably for a heavy hull (docs/coupling.md).
 
 Integrator: HHT-alpha (Hilber-Hughes-Taylor) on substeps of at most
 ``max_substep``, Newton on the nonlinear residual with the analytic tangent
@@ -61,8 +66,9 @@ from fmus.common.checks import ConvergenceError, ModelAssumptionError, check_cho
 from fmus.common.hinge import StepCompliance
 from fmus.common.jit import kernel
 from fmus.common.time_integration import hht_coefficients, newmark_predictor
-from fmus.hull.hinge_modes import (FIXED, FREE, HINGE_MODES, PRESCRIBED, fixed_reaction, fixed_start,
-                                   free_sensitivities, free_start, free_update, pitch_update, prescribed_path,
+from fmus.hull.hinge_modes import (FIXED, FREE, HINGE_MODES, MIXED, PRESCRIBED, PRESCRIBED_COORDINATES,
+                                   fixed_reaction, fixed_start, free_sensitivities, free_start, free_update,
+                                   mixed_impulse, mixed_start, mixed_update, pitch_update, prescribed_path,
                                    prescribed_reaction, prescribed_sensitivities, prescribed_start)
 from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
                                    strip_positions)
@@ -166,14 +172,13 @@ def hull_mass(hp, q, L, Mm):
 
 @kernel
 def _hht_state(qh, qdh, a1, cq, cv, prescribed, xh, vh, ah, q1, qd1):
-    """Newmark's update q1 = qh + cq a1, qd1 = qdh + cv a1 (cq = beta dt^2, cv = gamma dt); with a
-    prescribed hinge its coordinates, rates and accelerations are the path's."""
+    """Newmark's update q1 = qh + cq a1, qd1 = qdh + cv a1 (cq = beta dt^2, cv = gamma dt); the first
+    ``prescribed`` coordinates (0, 1: the height, 2: the height and the surge) are the path's."""
     for i in range(3):
         q1[i] = qh[i] + cq * a1[i]
         qd1[i] = qdh[i] + cv * a1[i]
-    if prescribed:
-        for i in range(2):
-            q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
+    for i in range(prescribed):
+        q1[i], qd1[i], a1[i] = xh[i], vh[i], ah[i]
 
 
 @kernel
@@ -211,7 +216,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     beta, gamma = hht_coefficients(alpha)
     dt = dt_macro / n_sub
     cq, cv = beta * dt * dt, gamma * dt
-    prescribed = mode == PRESCRIBED
+    prescribed = PRESCRIBED_COORDINATES[mode]
     n = u.size
     ut, wt, dut, dwt = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     Q0, Qf, C, K, Kf = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
@@ -220,6 +225,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
     Qh = np.zeros(3)
     if mode == FREE:
         Qh[0] = -f[0]
+        Qh[1] = -f[1]
+    elif mode == MIXED:
         Qh[1] = -f[1]
     B = np.zeros((3, 2))
     B[0, 0] = -1.0
@@ -244,6 +251,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         free_start(Mm, Q0, Qh, B, a, sa)
     elif mode == PRESCRIBED:
         prescribed_start(Mm, Q0, path, hb, dt, dt_macro, a, impulse, dimpulse, sphia, dqa)
+    elif mode == MIXED:
+        mixed_start(Mm, Q0, Qh, path, hb, dt, dt_macro, a, impulse)
     else:
         fixed_start(Mm, Q0, Qh, a)
     Qn = Q0 + Qh
@@ -272,6 +281,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
             _newton_matrix(M1, K, C, alpha, cq, cv, J)
             if mode == FREE:
                 free_update(J, R, da)
+            elif mode == MIXED:
+                mixed_update(J, R, da)
             else:
                 pitch_update(J, R, da)
             for i in range(3):
@@ -297,6 +308,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         elif mode == PRESCRIBED:
             sphi, sphid = prescribed_sensitivities(k == n_sub - 1, hb, dq, dqd, dqa, sphi, sphid, sphia, M1, K, Cn,
                                                    J, a1, Q1, alpha, dt, beta, gamma, cq, cv, impulse, dimpulse)
+        elif mode == MIXED:
+            mixed_impulse(k == n_sub - 1, M1, a1, Q1, dt, impulse)
         for i in range(3):
             Qn[i] = Q1[i] + Qh[i]
         q, qd, a = q1.copy(), qd1.copy(), a1.copy()
@@ -314,6 +327,8 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         fixed_reaction(M_end, a, Q1, reaction)
     elif mode == PRESCRIBED:
         prescribed_reaction(impulse, dimpulse, dt_macro, reaction, impedance)
+    elif mode == MIXED:
+        reaction[0], reaction[1] = -impulse[0] / dt_macro, f[1]
     else:
         reaction[0], reaction[1] = f[0], f[1]
     for i in range(2):
@@ -431,7 +446,9 @@ class RigidHull:
         on the tendon). ``hinge="prescribed"``: the hinge goes to ``hinge_end`` =
         (X, Y, X', Y') at the step's end along a cubic; ``self.reaction`` is the
         step-average force on the tendon and ``self.impedance`` its derivative in
-        ``hinge_end``.
+        ``hinge_end``. ``hinge="mixed"``: the hinge height goes to ``hinge_end``'s
+        (X, X') along a cubic, the lateral force ``top_force[1]`` is held, and
+        ``self.reaction`` is (step-average top tension, that lateral force).
 
         Raises ``ModelAssumptionError`` (pitch, submergence, a state no longer finite) or
         ``ConvergenceError`` (the Newton iteration of a substep); the state is then unchanged.
@@ -439,7 +456,8 @@ class RigidHull:
         p = self.props
         sea = sea if sea is not None else SeaAtHull(n_strips=p.n_strips)
         n_sub = max(1, math.ceil(dt_macro / p.max_substep - 1e-9))
-        f = np.array([float(top_force[0]), float(top_force[1])]) if self._mode == FREE else np.zeros(2)
+        f = (np.array([float(top_force[0]), float(top_force[1])]) if self._mode in (FREE, MIXED)
+             else np.zeros(2))
         ends = np.zeros(4) if hinge_end is None else np.array(hinge_end, dtype=float)
         q, qd, a = np.empty(3), np.empty(3), np.empty(3)
         reaction, impedance = np.zeros(2), np.zeros((2, 4))

@@ -13,7 +13,7 @@ from time import perf_counter
 import numpy as np
 from pythonfmu import Fmi2Causality
 
-from fmus.common.checks import check_choice
+from fmus.common.checks import ParameterError, check_choice
 from fmus.common.fluid_kinematics import FLUID_FIELDS
 from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, IMPEDANCE
@@ -54,15 +54,24 @@ class TlpHull(TlpSlave):
         self.parameter("hinge_mode", "prescribed", "",
                        "prescribed (default): hinge end state in, step-average reaction and impedance out; "
                        "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
+        self.parameter("lateral_force_input", False, "", "The hinge height follows hinge_x_end and hinge_vx_end "
+                       "(the tendon's, whose length sets it) and the lateral force hinge_fy is held; surge and "
+                       "pitch are integrated; reaction_fx is the step-average tension. The partner of a tendon "
+                       "with top_motion_input, the explicit pairing that is stable for a heavy hull. A Boolean, "
+                       "so that importers that cannot set Strings can choose it; hinge_mode must then keep "
+                       "its default", bool)
+        self.parameter("extrapolate_inputs", False, "", "With lateral_force_input: read hinge_fy as the tendon's "
+                       "average over the last step and carry it one step on along its backward difference "
+                       "(for a generic fixed-step master's explicit exchange); else it is held", bool)
         self.parameter("local_waves", False, "", "Evaluate the sea at the strips and the hull inside this FMU, "
                        "from the waves_* parameters (the same sea as the waves FMU's, bit for bit), instead of "
                        "taking the strip[i], eta and eta_rate inputs", bool)
         declare_sea_parameters(self, "waves_", "With local_waves: ")
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
-        for name, unit, what in (("hinge_x_end", "m", "prescribed mode: hinge height at the step's end"),
+        for name, unit, what in (("hinge_x_end", "m", "prescribed mode and lateral_force_input: hinge height at the step's end"),
                                  ("hinge_y_end", "m", "prescribed mode: hinge surge at the step's end"),
-                                 ("hinge_vx_end", "m/s", "prescribed mode: hinge vertical velocity at the step's end"),
+                                 ("hinge_vx_end", "m/s", "prescribed mode and lateral_force_input: hinge vertical velocity at the step's end"),
                                  ("hinge_vy_end", "m/s", "prescribed mode: hinge lateral velocity at the step's end")):
             self.scalar(name, C.input, 0.0, unit, what)
         self.hinge_x_end = 470.0
@@ -87,8 +96,10 @@ class TlpHull(TlpSlave):
                                  ("fluid_fx", "N", "Vertical Morison force on the column"),
                                  ("fluid_fy", "N", "Horizontal Morison force on the column"),
                                  ("fluid_moment", "N.m", "Morison moment about the hinge"),
-                                 ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed: its step average"),
-                                 ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step average"),
+                                 ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed and "
+                                  "lateral_force_input: its step average"),
+                                 ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step "
+                                  "average; lateral_force_input: the force held"),
                                  ("kinetic_energy", "J", "Kinetic energy of the hull"),
                                  ("lateral_mass", "kg", "Mass the hinge's lateral acceleration moves with the pitch "
                                   "held: the hull's mass plus the column's added mass"),
@@ -114,6 +125,7 @@ class TlpHull(TlpSlave):
         self._own_sea = None
         self._sea_cache = None
         self._history = InputHistory()
+        self._coupling_history = InputHistory()
         self._declare_groups()
 
     def _props(self) -> HullProperties:
@@ -197,10 +209,14 @@ class TlpHull(TlpSlave):
         props = self._props()
         mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
         check_choice("hinge_mode", self.hinge_mode, ("free", "fixed", "prescribed"))
+        if self.lateral_force_input and self.hinge_mode != "prescribed":
+            raise ParameterError(f"lateral_force_input = true chooses the hinge mode itself: hinge_mode must keep "
+                                 f"its default 'prescribed', not {self.hinge_mode!r}")
         pitch = self.initial_pitch
         if mode == "equilibrium":
             pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
-        self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch, self.hinge_mode)
+        self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch,
+                               "mixed" if self.lateral_force_input else self.hinge_mode)
         check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
         self._own_sea = make_wave_field(sea_values(self, "waves_")) if self.local_waves else None
         if self.hinge_mode != "free":
@@ -230,10 +246,15 @@ class TlpHull(TlpSlave):
             self.model.t = current_time
             if self._own_sea is not None:
                 self._local_sea(current_time)
-            self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), self._sea(current_time),
+            fy = self.hinge_fy
+            if self.extrapolate_inputs and self.lateral_force_input:
+                rate = self._coupling_history.rates(current_time, np.array([fy]))
+                fy += step_size * float(rate[0][0]) if rate else 0.0
+            self.model.advance(step_size, (self.hinge_fx, fy), self._sea(current_time),
                                (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
             self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
+            self._coupling_history.record(current_time, np.array([self.hinge_fy]))
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             return self.discard(exc, f"step at t = {current_time:g} s")
@@ -244,7 +265,7 @@ class TlpHull(TlpSlave):
                 "inputs": (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy(), self.hinge_x_end, self.hinge_y_end,
                            self.hinge_vx_end, self.hinge_vy_end),
-                "history": self._history.get_state()}
+                "history": self._history.get_state(), "coupling_history": self._coupling_history.get_state()}
 
     def _set_fmu_state(self, state):
         (self.hinge_fx, self.hinge_fy, self.eta, self.eta_rate, u, w, du, dw, self.hinge_x_end, self.hinge_y_end,
@@ -254,3 +275,4 @@ class TlpHull(TlpSlave):
             self.model.restore(state["model"])
         self.outputs_changed()
         self._history.set_state(state["history"])
+        self._coupling_history.set_state(state["coupling_history"])

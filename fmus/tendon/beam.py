@@ -50,7 +50,7 @@ from scipy.linalg import solve_banded
 
 from fmus.common.checks import ConvergenceError, ModelAssumptionError
 from fmus.common.jit import kernel
-from fmus.common.time_integration import TRAPEZOIDAL
+from fmus.common.time_integration import TRAPEZOIDAL, hermite
 from fmus.common.morison import morison_constants, morison_normal, morison_point
 from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.common.hinge import StepCompliance
@@ -139,9 +139,14 @@ def _node_slopes(v, ds, out):
 @kernel
 def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, rayleigh_beta, kd, ki, drag,
               u, w, du, dw, ddu, ddw, v0, vt0, max_newton, newton_tol, accel_ref, v_out, vt_out, a_out, cx, cv,
-              top):
+              top, prescribed, path, reaction):
     """One macro step of ``BeamTendon.advance``, compiled: Newmark (trapezoidal) substeps, Newton on the
     implicit drag with the banded Newton matrix, and the tangent of the end state in the top force.
+
+    With ``prescribed`` the top's surge follows the cubic Hermite ``path`` (v0, v0', v1, v1') instead
+    of the force ``fy``: the top node leaves the unknowns (a Dirichlet condition), and ``reaction[0]``
+    is the step-average lateral force of the hull on the top that moves it so (the trapezoidal rule
+    over the substeps, the top node's own inertia and load included); no tangent is formed.
 
     A substep's Newton iteration ends when its update is below ``newton_tol`` times the larger of
     the largest acceleration and ``accel_ref`` [m/s2] (g: near a static state the accelerations
@@ -172,6 +177,15 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     a = np.empty(N)
     for i in range(N):
         a[i] = ((fy if i == N - 1 else 0.0) + F[i] - tmp2[i]) / M[i]
+    # a prescribed top: the path's acceleration, and the force it takes at the start
+    nf = N - 1 if prescribed else N
+    hb = np.empty((3, 4))
+    yp = vp = 0.0
+    impulse = 0.0
+    if prescribed:
+        hermite(0.0, dt_macro, hb)
+        a[N - 1] = path[0] * hb[2, 0] + path[1] * hb[2, 1] + path[2] * hb[2, 2] + path[3] * hb[2, 3]
+        impulse = 0.5 * dt * (M[N - 1] * a[N - 1] + tmp2[N - 1] - F[N - 1])
     # tangent w.r.t. (fx, fy): columns 0 = fx (tension), 1 = fy (lateral)
     sv, svt, sa = np.zeros((N, 2)), np.zeros((N, 2)), np.empty((N, 2))
     _band_mv(K_unit, tmp, tmp2, BW)
@@ -201,6 +215,11 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
             vh[i] = v[i] + dt * vt[i] + c1 * a[i]
             vth[i] = vt[i] + cg * a[i]
             a1[i] = a[i]
+        if prescribed:
+            hermite(tau / dt_macro, dt_macro, hb)
+            yp = path[0] * hb[0, 0] + path[1] * hb[0, 1] + path[2] * hb[0, 2] + path[3] * hb[0, 3]
+            vp = path[0] * hb[1, 0] + path[1] * hb[1, 1] + path[2] * hb[1, 2] + path[3] * hb[1, 3]
+            a1[N - 1] = path[0] * hb[2, 0] + path[1] * hb[2, 1] + path[2] * hb[2, 2] + path[3] * hb[2, 3]
         _node_slopes(v, ds, slope)
         converged = False
         rel = 0.0
@@ -214,15 +233,17 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
             for i in range(N):
                 v1[i] = vh[i] + c1 * a1[i]
                 vt1[i] = vth[i] + cg * a1[i]
+                if i == nf:
+                    v1[i], vt1[i] = yp, vp
                 f, dfdv, _ = morison_point(ut[i], wt[i], dut[i], dwt[i], vt1[i], slope[i], kd, ki)
                 F[i], dFdv[i] = f * load_length[i], dfdv * load_length[i]
                 tmp[i] = v1[i] + rb * vt1[i]
             _band_mv(K, tmp, tmp2, BW)
-            for i in range(N):
+            for i in range(nf):
                 R[i] = -(M[i] * a1[i] + tmp2[i] - F[i] - (fy if i == N - 1 else 0.0))
                 res += R[i] * R[i] / M[i]
             if res > res_prev and backtracks < 20:
-                for i in range(N):
+                for i in range(nf):
                     da[i] *= 0.5
                     a1[i] -= da[i]
                 backtracks += 1
@@ -234,13 +255,13 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
                     J[r, j] = cK * K[r, j]
             for j in range(N):
                 J[BW, j] += M[j] - cg * dFdv[j]
-            info = _band_lu(J, BW)
+            info = _band_lu(J[:, :nf], BW)
             if info:
                 return unconverged, worst, info
-            _band_lu_solve(J, R, da, BW)
+            _band_lu_solve(J[:, :nf], R[:nf], da[:nf], BW)
             dmax = 0.0
             amax = 0.0
-            for i in range(N):
+            for i in range(nf):
                 a1[i] += da[i]
                 dmax = max(dmax, abs(da[i]))
                 amax = max(amax, abs(a1[i]))
@@ -251,13 +272,22 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
         if not converged:
             unconverged += 1
             worst = max(worst, rel)
-        # tangent: same matrix, linear in the sensitivities
         for i in range(N):
             v1[i] = vh[i] + c1 * a1[i]
             vt1[i] = vth[i] + cg * a1[i]
+            if i == nf:
+                v1[i], vt1[i] = yp, vp
             tmp[i] = v1[i] + rb * vt1[i]
+        if prescribed:
+            # the top's force balance at the substep's end (its load depends on its own, given, velocity
+            # and the step's slopes only: the last Newton pass's F is exact there)
+            ftop = M[N - 1] * a1[N - 1] - F[N - 1]
+            for j in range(max(0, N - 1 - BW), N):
+                ftop += K[BW + N - 1 - j, j] * tmp[j]
+            impulse += (0.5 * dt if k == n_sub - 1 else dt) * ftop
+        # tangent: same matrix, linear in the sensitivities
         _band_mv(K_unit, tmp, tmp2, BW)
-        for col in range(2):
+        for col in range(2 if not prescribed else 0):
             for i in range(N):
                 svh[i, col] = sv[i, col] + dt * svt[i, col] + c1 * sa[i, col]
                 svth[i, col] = svt[i, col] + cg * sa[i, col]
@@ -300,6 +330,7 @@ def beam_step(K_unit, K_fixed, mass, load_length, ds, fx, fy, dt_macro, n_sub, r
     # top height Lx = l - 1/2 sum g^2 ds (the caller adds l) and its rate
     top[0], top[1] = -0.5 * g2 * ds, v[N - 1]
     top[2], top[3] = -ggd * ds, vt[N - 1]
+    reaction[0] = impulse / dt_macro if prescribed else fy
     for i in range(N):
         if not (math.isfinite(v[i]) and math.isfinite(vt[i])):
             return unconverged, worst, -(i + 1)
@@ -500,8 +531,14 @@ class BeamTendon:
                 f"tendon slack: effective tension {te[j]:.4g} N < 0 (top tension {top_tension:.4g} N)",
                 time=self.t, where=f"height {self.s_mid[j]:.1f} m above the anchor")
 
-    def advance(self, dt_macro: float, top_force, kinematics: NodeKinematics | None = None) -> StepCompliance:
+    def advance(self, dt_macro: float, top_force, kinematics: NodeKinematics | None = None,
+                top_path=None) -> StepCompliance:
         """Advance by ``dt_macro`` [s] with the top force (fx, fy) [N] held; return the step compliance.
+
+        With ``top_path`` = (surge, lateral velocity) [m, m/s] at the step's end, the top's surge
+        follows the cubic from its present state to it instead, ``fy`` is ignored, and
+        ``top_force[1]`` becomes the step-average lateral force that moved it (the compliance
+        returned is zero: a motion-driven tendon has none to give).
 
         Raises :class:`ModelAssumptionError` when the tendon goes slack or the state stops being
         finite, :class:`ConvergenceError` when the drag's Newton iteration does not converge; the
@@ -519,10 +556,14 @@ class BeamTendon:
         ddw = zero if kin.ddw is None else f(kin.ddw)
         v, vt, a = np.empty(N), np.empty(N), np.empty(N)
         cx, cv, top = np.empty((2, 2)), np.empty((2, 2)), np.empty(4)
+        path = np.zeros(4) if top_path is None else \
+            np.array([self.v[-1], self.v_t[-1], float(top_path[0]), float(top_path[1])])
+        reaction = np.empty(1)
         bad, worst, info = beam_step(self._K_unit, self._K_fixed, self.mass, self.load_length, self.ds, fx, fy,
                                      float(dt_macro), n_sub, p.rayleigh_beta, self._kd, self._ki, p.CD != 0.0,
                                      f(kin.u), f(kin.w), f(kin.du), f(kin.dw), ddu, ddw, self.v, self.v_t,
-                                     self.max_newton, self.newton_tol, p.g, v, vt, a, cx, cv, top)
+                                     self.max_newton, self.newton_tol, p.g, v, vt, a, cx, cv, top,
+                                     top_path is not None, path, reaction)
         t1 = self.t + dt_macro
         if info > 0:
             raise ModelAssumptionError("tendon Newton matrix not positive definite (compressive effective "
@@ -540,5 +581,5 @@ class BeamTendon:
         top[0] += p.length
         self._top, self._top_v = top, v
         self.t = t1
-        self.top_force = np.array([fx, fy])
+        self.top_force = np.array([fx, reaction[0]])
         return StepCompliance(position=cx, velocity=cv)

@@ -121,8 +121,37 @@ class SpringTendon:
             raise ModelAssumptionError(f"spring tendon slack: top tension {top_tension:.4g} N",
                                        time=self.t, where="tendon top")
 
-    def advance(self, dt_macro: float, top_force, kinematics: NodeKinematics | None = None) -> StepCompliance:
-        """Move the top to where the force held over the step puts it; waves do not load a spring."""
+    def _follow(self, fx: float, surge: float):
+        """The top at ``surge`` [m] under the vertical force ``fx`` [N]: (position, force) on the chord."""
+        if fx <= 0.0:
+            raise ModelAssumptionError(f"spring tendon slack: vertical top force {fx:.4g} N", time=self.t,
+                                       where="tendon top")
+        T = fx
+        for _ in range(50):          # the chord stretches with the tension it carries (fixed point)
+            L = self.chord(T)
+            if abs(surge) >= L:
+                raise ModelAssumptionError(f"top surge {surge:g} m is not below the chord length {L:g} m",
+                                           time=self.t, where="tendon top")
+            X = math.sqrt(L * L - surge * surge)
+            T_new = fx * L / X
+            if abs(T_new - T) <= 1e-14 * T:
+                break
+            T = T_new
+        return np.array([X, float(surge)]), np.array([fx, fx * surge / X])
+
+    def advance(self, dt_macro: float, top_force, kinematics: NodeKinematics | None = None,
+                top_path=None) -> StepCompliance:
+        """Move the top to where the force held over the step puts it; waves do not load a spring.
+        With ``top_path`` = (surge, lateral velocity) [m, m/s] at the step's end, the top goes to that
+        surge instead, under the vertical force ``top_force[0]``, and ``top_force[1]`` becomes the
+        lateral force that holds it there (the compliance returned is zero)."""
+        if top_path is not None:
+            X, f = self._follow(float(top_force[0]), float(top_path[0]))
+            self.velocity = (X - self.position) / dt_macro
+            self.position = X
+            self.top_force = f
+            self.t += dt_macro
+            return StepCompliance(position=np.zeros((2, 2)), velocity=np.zeros((2, 2)))
         f = np.array(top_force, dtype=float)
         X, C = self._place(f)
         self.velocity = (X - self.position) / dt_macro

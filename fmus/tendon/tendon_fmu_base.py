@@ -8,6 +8,16 @@ compliance (d position / d force and d velocity / d force, 2 x 2 each, of the
 last step), tensions, setdown, the node displacements and heights, the
 surge at ``probe_height`` and the energies.
 
+With ``top_motion_input`` the lateral causality turns round: the top's
+surge follows the hull's (``hinge_y_end``, ``hinge_vy_end``) and the
+lateral force that moves it comes out (``reaction_fy``); the tension stays
+an input and the top's height an output (the inextensible tendon sets it).
+This is the partner of the hull's ``lateral_force_input``. With
+``extrapolate_inputs`` the coupling inputs are read as the partner's values
+at the step's start and carried across the step from their last two
+samples (``_coupling_inputs``): what a generic fixed-step master's
+explicit exchange needs (docs/coupling.md).
+
 A broken model assumption (slack tendon, non-finite state) makes ``doStep``
 return fmi2Discard with a log message giving the time, the place and the
 value; the state stays that of the step's start.
@@ -25,8 +35,9 @@ from fmus.common.input_rates import InputHistory
 from fmus.common.fluid_kinematics import NodeKinematics
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
-# the interface outputs, published together as one array: the top's state, its tension, the compliance
-_IFACE = list(HINGE_STATE) + ["top_tension"] + list(COMPLIANCE)
+# the interface outputs, published together as one array: the top's state, its tension, the compliance,
+# the lateral force
+_IFACE = list(HINGE_STATE) + ["top_tension"] + list(COMPLIANCE) + ["reaction_fy"]
 
 
 class TendonFmuBase(TlpSlave):
@@ -51,8 +62,20 @@ class TendonFmuBase(TlpSlave):
         self.parameter("waves_displaced", False, "", "With local_waves: kinematics at the nodes' displaced "
                        "positions (else at their initial heights, y = 0)", bool)
         declare_sea_parameters(self, "waves_", "With local_waves: ")
+        self.parameter("top_motion_input", False, "", "The top's surge follows hinge_y_end and hinge_vy_end "
+                       "(the hull's motion) and the lateral force that moves it comes out as reaction_fy; "
+                       "hinge_fy is then ignored. The partner of the hull's lateral_force_input", bool)
+        self.parameter("extrapolate_inputs", False, "", "Read the coupling inputs (hinge_fx, and hinge_y_end "
+                       "and hinge_vy_end with top_motion_input) as the partner's values at the step's start "
+                       "and extrapolate them across the step from their last two samples, as a generic "
+                       "fixed-step master's explicit exchange needs; else the tension is held and the "
+                       "motion is the step's end target", bool)
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top (tension)")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top (+y)")
+        self.scalar("hinge_y_end", C.input, 0.0, "m", "top_motion_input: surge of the top at the step's end "
+                    "(with extrapolate_inputs: the hull's hinge surge at the step's start)")
+        self.scalar("hinge_vy_end", C.input, 0.0, "m/s", "top_motion_input: lateral velocity of the top at the "
+                    "step's end (with extrapolate_inputs: the hull's at the step's start)")
         n = self.n_nodes
         for field, attr, unit, what in FLUID_FIELDS:
             self.array("node", field, attr, C.input, unit, what, np.zeros(n))
@@ -63,6 +86,8 @@ class TendonFmuBase(TlpSlave):
                                  ("hinge_vx", "m/s", "Vertical velocity of the tendon top"),
                                  ("hinge_vy", "m/s", "Lateral velocity of the tendon top"),
                                  ("top_tension", "N", "Tension at the top (the vertical top force)"),
+                                 ("reaction_fy", "N", "Lateral force of the hull on the top over the last step: "
+                                  "hinge_fy, or with top_motion_input its step average that moved the top"),
                                  ("bottom_tension", "N", "Effective tension at the anchor"),
                                  ("setdown", "m", "Length minus the height of the top"),
                                  ("probe_y", "m", "Surge of the tendon at probe_height"),
@@ -86,6 +111,7 @@ class TendonFmuBase(TlpSlave):
         self._sea_cache = None
         self._compliance = None
         self._history = InputHistory()
+        self._coupling_history = InputHistory()
         self._declare_groups()
 
     # subclasses: build the physics object from the parameters and place it at rest
@@ -108,6 +134,7 @@ class TendonFmuBase(TlpSlave):
         out = np.zeros(len(_IFACE))
         out[0:4] = m.top_state()
         out[4] = m.top_force[0]
+        out[len(_IFACE) - 1] = m.top_force[1]
         if c is not None:
             out[5:9] = c.position.ravel()
             out[9:13] = c.velocity.ravel()
@@ -159,7 +186,8 @@ class TendonFmuBase(TlpSlave):
     def exit_initialization_mode(self):
         try:
             self._build()
-            self.snapshot_inputs()
+            # a first step under hold_inputs_until keeps the top where it starts
+            self.snapshot_inputs(hinge_y_end=self.model.top_state()[1], hinge_vy_end=self.model.top_state()[3])
         except Exception as exc:  # noqa: BLE001 - reported through the FMI logger
             self.fail(exc, "initialisation")
 
@@ -173,13 +201,29 @@ class TendonFmuBase(TlpSlave):
             rates = self._history.rates(current_time, self._du, self._dw)
             kin = NodeKinematics(self._u, self._w, self._du, self._dw, *(rates or (None, None)))
             self.model.t = current_time
-            self._compliance = self.model.advance(step_size, (self.hinge_fx, self.hinge_fy), kin)
+            fx, path = self._coupling_inputs(current_time, step_size)
+            self._compliance = self.model.advance(step_size, (fx, self.hinge_fy), kin, top_path=path)
             self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
+            self._coupling_history.record(current_time, np.array([self.hinge_fx, self.hinge_vy_end]))
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             return self.discard(exc, f"step at t = {current_time:g} s")
         return True
+
+    def _coupling_inputs(self, t: float, H: float):
+        """The tension to hold over [t, t + H] and the top's end target (None without top_motion_input).
+        With ``extrapolate_inputs``: the tension received at t is the partner's average over the last
+        step and is carried one step on along its backward difference; the motion received is the
+        hull's state at t, carried to t + H with the acceleration from its velocity's backward
+        difference (second order: the top then keeps up with the hull instead of lagging a step)."""
+        fx, y, vy = self.hinge_fx, self.hinge_y_end, self.hinge_vy_end
+        if self.extrapolate_inputs:
+            rates = self._coupling_history.rates(t, np.array([fx, vy]))
+            dfx, ay = (float(rates[0][0]), float(rates[0][1])) if rates else (0.0, 0.0)
+            fx = fx + H * dfx
+            y, vy = y + H * vy + 0.5 * H * H * ay, vy + H * ay
+        return fx, ((y, vy) if self.top_motion_input else None)
 
     # ------------------------------------------------------------- FMU state
     # Only what defines the future and the outputs: the physics state, the inputs, the last step's
@@ -189,7 +233,8 @@ class TendonFmuBase(TlpSlave):
                 "inputs": (self.hinge_fx, self.hinge_fy, self._u.copy(), self._w.copy(),
                            self._du.copy(), self._dw.copy()),
                 "compliance": self._compliance,
-                "history": self._history.get_state()}
+                "history": self._history.get_state(), "coupling_history": self._coupling_history.get_state(),
+                "motion": (self.hinge_y_end, self.hinge_vy_end)}
 
     def _set_fmu_state(self, state):
         self.hinge_fx, self.hinge_fy, u, w, du, dw = state["inputs"]
@@ -199,3 +244,5 @@ class TendonFmuBase(TlpSlave):
         self._compliance = state["compliance"]
         self.outputs_changed()
         self._history.set_state(state["history"])
+        self._coupling_history.set_state(state["coupling_history"])
+        self.hinge_y_end, self.hinge_vy_end = state["motion"]

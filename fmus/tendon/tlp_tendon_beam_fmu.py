@@ -19,8 +19,12 @@ class TlpTendonBeam(TendonFmuBase):
     def make_model(self):
         props = TendonProperties(n_segments=self.n_nodes,
                                  **{p.name: getattr(self, p.name) for p in declared(TendonProperties, fmi_only=True)})
-        m = BeamTendon(props, top_tension=self.hinge_fx)
-        m.set_state(m.static_shape(self.initial_top_offset, self.hinge_fx), top_force=(self.hinge_fx, 0.0))
+        T = self.hinge_fx
+        m = BeamTendon(props, top_tension=T)
+        v = m.static_shape(self.initial_top_offset, T)
+        # the lateral force that holds the top at its offset: the tendon's pull on the hull at rest
+        fy = float(T * m.tension_stiffness_product(v)[-1] + m.fixed_stiffness_product(v)[-1])
+        m.set_state(v, top_force=(T, fy))
         return m
 
     def bottom_tension_of(self):

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.engine.coupling import JACOBI, ExplicitJacobi, choose_scheme, make_algorithm, scheme_class
-from orchestrator.engine.initialise import initialise_system, static_state
+from orchestrator.engine.coupling import JACOBI, choose_pairing, choose_scheme, make_algorithm, scheme_class
+from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, static_state
 from orchestrator.engine.observers import ProgressObserver, TendonShapeObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import Sample, columns
 from orchestrator.engine.run_loop import Interrupted, LoopEnd, RunResult, end_status, run_loop, stop_requests
@@ -71,22 +71,28 @@ class FmuSystem:
                 self.slaves[name] = Slave(self.paths[name], name)
             self.sizes = check_interfaces(self.slaves, self.paths)
             tension, lateral_mass = static_state(self.paths["hull"], sc, sc["tendon"]["length"])
-            self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
-                                        sc["tendon"]["length"], tension, float(run["macro_step"]))
+            # the explicit exchange's loop gain of each pairing ({pairing: gain}); None for the others
+            self.jacobi_gains = None
+            if run["coupling"] == JACOBI:
+                self.jacobi_gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
+                self.scheme = choose_pairing(self.jacobi_gains)
+            else:
+                self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
+                                            sc["tendon"]["length"], tension, float(run["macro_step"]))
             cls = scheme_class(self.scheme)
-            jacobi = cls is ExplicitJacobi
+            jacobi = getattr(cls, "whole_system", False)
             # with run.wave_evaluation = local (not for the explicit exchange, which is what other
             # tools run) the bodies the waves load evaluate the sea themselves: no connections to them
             local = run["wave_evaluation"] == "local" and not jacobi
             self.local = {"hull": local and run["forcing"] in ("hull", "all"),
                           "tendon": local and run["forcing"] == "all"}
-            self.pairs = expand_connections(sc, self.sizes.nodes, self.sizes.strips, jacobi)
+            self.pairs = expand_connections(sc, self.sizes.nodes, self.sizes.strips, cls.pairing if jacobi else None)
             self.links = connect(self.slaves, self.pairs, skip=lambda body: self.local.get(body, False))
             if hold is None:
                 hold = float(run["macro_step"]) / 2 if jacobi else 0.0
             self.lam0 = initialise_system(self.slaves, self.paths, sc, self.sizes,
                                           "prescribed" if cls.hull_takes_motion else "free", self.local,
-                                          tension, hold)
+                                          tension, hold, tendon_motion=getattr(cls, "pairing", "") == "tendon-motion")
         except BaseException:
             self.close()
             raise
@@ -240,11 +246,14 @@ class JacobiSystem:
     def __init__(self, fmus: FmuSystem, timing: dict):
         self.fmus, self.timing = fmus, timing
         s = fmus.slaves
-        self.exchange = ExplicitJacobi(fmus.links, [(n, s[n]) for n in ("waves", "hull", "tendon")], timing)
+        self.exchange = scheme_class(fmus.scheme)(fmus.links, [(n, s[n]) for n in ("waves", "hull", "tendon")],
+                                                  timing)
         self.hull_out = s["hull"].vrs(["hinge_x", "hinge_y", "pitch", "cm_y", "reaction_fx", "reaction_fy"])
         self.ten_out = s["tendon"].vrs(["probe_y", "setdown"])
         self.eta_vr = s["waves"].vrs(["eta"])
-        self.diag = {"coupling_scheme": JACOBI, "macro_steps": 0, "wave_evaluation": "fmu"}
+        self.diag = {"coupling_scheme": fmus.scheme, "macro_steps": 0, "wave_evaluation": "fmu"}
+        if fmus.jacobi_gains is not None:
+            self.diag["explicit_loop_gains"] = dict(fmus.jacobi_gains)
 
     def step(self, t: float, h: float):
         self.exchange.step(t, h)
@@ -315,7 +324,8 @@ class CoSimulation:
                                  {**extra, "setup_failed": True})
             system, end, diag = None, LoopEnd(0.0, None), {}
             try:
-                system = (JacobiSystem if fmus.scheme == JACOBI else CoupledSystem)(fmus, timing)
+                whole = getattr(scheme_class(fmus.scheme), "whole_system", False)
+                system = (JacobiSystem if whole else CoupledSystem)(fmus, timing)
                 diag = system.diag
                 t0 = time.perf_counter()
                 end = run_loop(system, n_steps, H, self._observers(system, H), stop_on=(FmuError, CouplingError))

@@ -14,7 +14,7 @@ import numpy as np
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
 
-__all__ = ["static_state", "static_tension", "initialise_system"]
+__all__ = ["static_state", "static_tension", "initialise_system", "explicit_loop_gains"]
 
 
 def _hull_parameters(sc) -> dict:
@@ -41,14 +41,54 @@ def static_tension(hull_fmu, sc, height: float) -> float:
     return static_state(hull_fmu, sc, height)[0]
 
 
+def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
+    """The loop gain [-] of each pairing of the explicit exchange at step ``step`` [s] (docs/coupling.md,
+    "The loop gain of an explicit exchange"), from one still-water step of probe instances at rest:
+
+    - ``hull-motion`` (the hull follows the tendon, the tendon takes the hull's force): the hull's
+      lateral step impedance dF/dY [N/m] (``dfy_dy``, prescribed hinge) times the tendon top's
+      lateral step compliance dY/dF [m/N] (``dy_dfy``);
+    - ``tendon-motion`` (the tendon's top follows the hull, the hull takes the tendon's force): the
+      hull's lateral step compliance with its hinge free (``dy_dfy``) times the tendon top's step
+      impedance, the inverse of its compliance.
+
+    An explicit exchange is stable where its gain is below one."""
+    extra = {"hold_inputs_until": 0.0}
+    hp = _hull_parameters(sc)
+    with Slave(paths["tendon"], "tendon_gain") as t:
+        t.initialize(0.0, {**sc.tendon_parameters(), **extra}, inputs={"hinge_fx": tension, "hinge_fy": 0.0})
+        top = t.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
+        t.do_step(0.0, step)
+        c_tendon = abs(t.get(["dy_dfy"])["dy_dfy"])
+    with Slave(paths["hull"], "hull_gain") as h:
+        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "prescribed"},
+                     inputs={"hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
+                             "hinge_vx_end": 0.0, "hinge_vy_end": 0.0})
+        h.do_step(0.0, step)
+        z_hull = abs(h.get(["dfy_dy"])["dfy_dy"])
+    with Slave(paths["hull"], "hull_gain_free") as h:
+        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "free"},
+                     inputs={"hinge_fx": tension, "hinge_fy": 0.0})
+        h.do_step(0.0, step)
+        c_hull = abs(h.get(["dy_dfy"])["dy_dfy"])
+    return {"hull-motion": z_hull * c_tendon, "tendon-motion": c_hull / max(c_tendon, 1e-300)}
+
+
 def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mode: str, local: dict,
-                      tension: float, hold: float = 0.0) -> np.ndarray:
+                      tension: float, hold: float = 0.0, tendon_motion: bool = False) -> np.ndarray:
     """Initialise the waves, hull and tendon FMUs of ``slaves``; return the hinge force at rest
     (on the tendon top, [N]). ``tension``: :func:`static_state`'s at the tendon's length. ``local``:
     {body: evaluates the sea itself}. ``hold`` > 0 sets every FMU's ``hold_inputs_until``: steps
-    before it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so)."""
+    before it use the inputs set here (the explicit Jacobi exchange, as exported to SSP, starts so).
+    ``tendon_motion``: the explicit exchange's pairing in which the tendon's top follows the hull's
+    surge and the hull takes the tendon's lateral force (``hull_mode`` is then ignored)."""
     run = sc["run"]
     extra = {"hold_inputs_until": hold} if hold else {}
+    # the tendon-motion pairing: every FMU takes its partners' values of t_n and carries them across
+    hull_pairing = {"lateral_force_input": True, "extrapolate_inputs": True} if tendon_motion else {}
+    tendon_pairing = {"top_motion_input": True, "extrapolate_inputs": True} if tendon_motion else {}
+    if tendon_motion:
+        hull_mode = "prescribed"
     sea = {"waves_" + k: v for k, v in sc.waves_parameters().items()}
     sea_hull = {"local_waves": True, **sea} if local["hull"] else {}
     sea_tendon = {"local_waves": True, "waves_displaced": bool(run["displaced_kinematics"]), **sea} \
@@ -68,14 +108,15 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
             t_probe.close()
     # the tendon in its static shape under that tension (with the initial offset)
     tendon.initialize(0.0, {**sc.tendon_parameters(), "initial_top_offset": run["initial_offset"], **extra,
-                            **sea_tendon},
+                            **sea_tendon, **tendon_pairing},
                       inputs={"hinge_fx": T0, "hinge_fy": 0.0})
-    top = tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
+    top = tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "reaction_fy"])
     # the hull on the tendon's top, at its pitch equilibrium there
     hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
-                          "hinge_mode": hull_mode, **extra, **sea_hull},
+                          "hinge_mode": hull_mode, **extra, **sea_hull, **hull_pairing},
                     inputs={"hinge_fx": T0, "hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
-                            "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"]})
+                            "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"],
+                            **({"hinge_fy": top["reaction_fy"]} if tendon_motion else {})})
     T0 = hull.get(["tension_demand"])["tension_demand"]
     # the wave field, with the stations where the bodies are
     NT, NH = sizes.nodes, sizes.strips
@@ -88,5 +129,6 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
     for k in range(1, NH + 1):
         station[f"station[{NT + k}].x"] = hs[f"strip[{k}].x"]
         station[f"station[{NT + k}].y"] = hs[f"strip[{k}].y"]
-    waves.initialize(0.0, {**sc.waves_parameters(), **extra}, inputs=station)
+    waves.initialize(0.0, {**sc.waves_parameters(), **extra,
+                           **({"extrapolate_inputs": True} if tendon_motion else {})}, inputs=station)
     return np.array([T0, 0.0])

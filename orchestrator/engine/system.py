@@ -41,13 +41,16 @@ def load_system_description() -> dict:
     return tomllib.loads(resources.files("orchestrator.engine").joinpath("system.toml").read_text())
 
 
-def expand_connections(sc, n_nodes: int, n_strips: int, jacobi: bool = False) -> list[tuple[str, str]]:
+def expand_connections(sc, n_nodes: int, n_strips: int, jacobi: str | None = None) -> list[tuple[str, str]]:
     """The connections of ``system.toml`` for scenario ``sc``, expanded over their index ranges, as
-    ("fmu.variable", "fmu.variable") pairs; with ``jacobi`` also the hinge pair (the explicit
-    fixed-step exchange of generic FMI masters)."""
+    ("fmu.variable", "fmu.variable") pairs; with ``jacobi`` (a pairing: "hull-motion" or
+    "tendon-motion") also the hinge pair of the explicit fixed-step exchange of generic FMI masters."""
     run = sc["run"]
+    if jacobi not in (None, "hull-motion", "tendon-motion"):
+        raise ValueError(f"jacobi = {jacobi!r}: choose None, 'hull-motion' or 'tendon-motion'")
     flags = {"forcing_all": run["forcing"] == "all", "forcing_hull": run["forcing"] in ("hull", "all"),
-             "displaced_kinematics": bool(run["displaced_kinematics"]), "jacobi": jacobi}
+             "displaced_kinematics": bool(run["displaced_kinematics"]),
+             "jacobi_hull_motion": jacobi == "hull-motion", "jacobi_tendon_motion": jacobi == "tendon-motion"}
     ranges = {"tendon_nodes": n_nodes, "hull_strips": n_strips}
     out = []
     for c in load_system_description()["connection"]:

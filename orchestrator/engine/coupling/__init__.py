@@ -6,7 +6,8 @@
 - ``explicit-hull-motion`` (``motion_force``): the motion/force exchange
   without correction.
 - ``explicit-jacobi`` (``jacobi``): every FMU steps from the outputs at t_n,
-  as generic FMI masters do.
+  as generic FMI masters do, in the pairing of smaller loop gain
+  (``explicit-jacobi-hull-motion`` or ``explicit-jacobi-tendon-motion``).
 - ``auto``: :func:`choose_scheme`.
 
 To add a scheme: a module here with a class on
@@ -17,25 +18,30 @@ from __future__ import annotations
 
 from orchestrator.engine.coupling.base import Body, CouplingAlgorithm, MotionBody, StepReport
 from orchestrator.engine.coupling.ijcsa import Ijcsa
-from orchestrator.engine.coupling.jacobi import ExplicitJacobi
+from orchestrator.engine.coupling.jacobi import (JACOBI, JACOBI_PAIRINGS, ExplicitJacobi, ExplicitJacobiTendonMotion,
+                                                 choose_pairing)
 from orchestrator.engine.coupling.motion_force import ExplicitMotionForce, MotionForceNewton
 
 __all__ = ["Body", "MotionBody", "StepReport", "CouplingAlgorithm", "Ijcsa", "MotionForceNewton",
-           "ExplicitMotionForce", "ExplicitJacobi", "ALGORITHMS", "JACOBI", "SCHEMES", "make_algorithm",
-           "scheme_class", "choose_scheme", "AUTO_SPRING_GAIN"]
+           "ExplicitMotionForce", "ExplicitJacobi", "ExplicitJacobiTendonMotion", "ALGORITHMS", "JACOBI",
+           "JACOBI_SCHEMES", "SCHEMES", "make_algorithm", "scheme_class", "choose_scheme", "choose_pairing",
+           "AUTO_SPRING_GAIN"]
 
 # the two-body algorithms
 ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
-JACOBI = ExplicitJacobi.name
-SCHEMES = ("auto", *ALGORITHMS, JACOBI)
+JACOBI_SCHEMES = {cls.name: cls for cls in JACOBI_PAIRINGS.values()}
+SCHEMES = ("auto", *ALGORITHMS, JACOBI, *JACOBI_SCHEMES)
 
 AUTO_SPRING_GAIN = 100.0
 
 
 def scheme_class(name: str):
-    """The class of scheme ``name`` (not ``auto``: resolve it with :func:`choose_scheme` first)."""
+    """The class of scheme ``name`` (not ``auto`` nor ``explicit-jacobi``: resolve them with
+    :func:`choose_scheme` or :func:`choose_pairing` first)."""
+    if name in JACOBI_SCHEMES:
+        return JACOBI_SCHEMES[name]
     if name == JACOBI:
-        return ExplicitJacobi
+        raise ValueError(f"{JACOBI!r} is resolved to one of {', '.join(JACOBI_SCHEMES)} by choose_pairing")
     try:
         return ALGORITHMS[name]
     except KeyError:
@@ -44,7 +50,7 @@ def scheme_class(name: str):
 
 def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgorithm:
     cls = scheme_class(name)
-    if cls is ExplicitJacobi:
+    if getattr(cls, "whole_system", False):
         raise ValueError(f"{name!r} steps the whole system, not two bodies: run it through CoSimulation")
     return cls(a, b, lam0, **options)
 
@@ -60,6 +66,8 @@ def choose_scheme(requested: str, tendon_model: str, hull_mass: float, tendon_le
     convergence, while the force/force gap equation is dominated by the spring's own compliance,
     which is exact. A light free hull, in turn, spins under force/force coupling (docs/coupling.md).
     ``tension`` [N] is the static top tension, which the engine takes from the hull FMU."""
+    if requested == JACOBI:
+        raise ValueError(f"{JACOBI!r} needs the explicit loop gains: resolve it with choose_pairing")
     if requested != "auto":
         scheme_class(requested)
         return requested

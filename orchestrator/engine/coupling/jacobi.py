@@ -2,20 +2,36 @@
 fmpy's SSP runner), run by our master to show what other tools get.
 
 Every connected input takes its source's output at t_n, before anything
-steps; then every FMU steps from t_n to t_n + H. The hull follows, over the
-step, the hinge state the tendon had at t_n; the tendon holds the hull's
-reaction of t_n. Not a two-body algorithm but a way of stepping the whole
-system: the links come from ``system.toml`` with the hinge pair included.
+steps; then every FMU steps from t_n to t_n + H. Not a two-body algorithm
+but a way of stepping the whole system: the links come from ``system.toml``
+with the hinge pair included, in one of two pairings:
+
+- ``explicit-jacobi-hull-motion``: the hull follows, over the step, the
+  hinge state the tendon had at t_n; the tendon holds the hull's reaction
+  of t_n. Stable for a light hull at a small step.
+- ``explicit-jacobi-tendon-motion``: the tendon's top follows the hull's
+  surge and the hull takes the tendon's lateral force (hull
+  ``lateral_force_input``, tendon ``top_motion_input``); the hull's height
+  follows the tendon's, the tendon takes the hull's tension; both FMUs
+  extrapolate these inputs across the step (``extrapolate_inputs``).
+  Stable for a heavy hull.
+
+``explicit-jacobi`` picks the one whose loop gain is the smaller
+(``choose_pairing``, gains from ``orchestrator/engine/initialise.py``,
+``explicit_loop_gains``; docs/coupling.md).
 """
 from __future__ import annotations
 
 import time
 
-__all__ = ["ExplicitJacobi"]
+__all__ = ["ExplicitJacobi", "ExplicitJacobiTendonMotion", "JACOBI", "JACOBI_PAIRINGS", "choose_pairing"]
+
+JACOBI = "explicit-jacobi"
 
 
 class ExplicitJacobi:
-    name = "explicit-jacobi"
+    name = "explicit-jacobi-hull-motion"
+    pairing = "hull-motion"
     whole_system = True
     hull_takes_motion = True
     residual_unit = ""
@@ -43,3 +59,18 @@ class ExplicitJacobi:
             c1 = clock()
             self.timing[name] += c1 - c
             c = c1
+
+
+class ExplicitJacobiTendonMotion(ExplicitJacobi):
+    name = "explicit-jacobi-tendon-motion"
+    pairing = "tendon-motion"
+    hull_takes_motion = False
+
+
+JACOBI_PAIRINGS = {cls.pairing: cls for cls in (ExplicitJacobi, ExplicitJacobiTendonMotion)}
+
+
+def choose_pairing(gains: dict) -> str:
+    """The scheme name of the pairing whose explicit loop gain [-] is the smaller (``gains``: {pairing:
+    gain}, :func:`orchestrator.engine.initialise.explicit_loop_gains`)."""
+    return JACOBI_PAIRINGS[min(gains, key=gains.get)].name
