@@ -221,8 +221,9 @@ def _cmd_export_ssp(args) -> int:
     from orchestrator.export.ssp import export_ssp
     sc, fmu_dir = _export_setup(args)
     out = Path(args.out or f"{sc.name}.ssp")
-    export_ssp(sc, out, fmu_dir, step=args.dt)
-    print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange); "
+    notes = []
+    export_ssp(sc, out, fmu_dir, step=args.dt, log=notes.append)
+    print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange, {notes[0]}); "
           f"run it with libcosim or fmpy (docs/other-tools.md)")
     return 0
 
@@ -232,8 +233,10 @@ def _cmd_export_osp(args) -> int:
 
     from orchestrator.export.ssp import export_osp
     sc, fmu_dir = _export_setup(args)
-    path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt)
-    print(f"{path}: OSP system structure of {sc.name} for a fixed step of {args.dt:g} s, beside its FMUs; run it "
+    notes = []
+    path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt, log=notes.append)
+    print(f"{path}: OSP system structure of {sc.name} for a fixed step of {args.dt:g} s ({notes[0]}), beside its "
+          f"FMUs; run it "
           f"with libcosim (CosimExecution.from_osp_config_file, or cosim run {path.parent}) (docs/other-tools.md)")
     return 0
 

@@ -1,6 +1,7 @@
 """The FMUs outside our master: the SSP export against its schema, the same system run by fmpy's SSP runner
 and by libcosim (Open Simulation Platform) against our master running the same explicit exchange, and
 several FMUs (two of one kind) in one process."""
+import re
 import tempfile
 import zipfile
 from pathlib import Path
@@ -151,3 +152,36 @@ def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir,
     ex = CosimExecution.from_osp_config_file(str(tmp_path / "osp"))
     theirs = _libcosim_hull_surge(ex, ours.size)
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)
+
+
+def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ssp(fmu_dir, ssp, tmp_path):
+    """The light hull keeps hull-motion (the tendon's top drives it); the paper's Case 1, heavy with its
+    added mass, gets tendon-motion: the connections turn round, the FMUs' switches are in the parameter
+    set (Booleans, which fmpy's runner can set), and the note gives both gains."""
+    from fmpy.ssp.ssd import read_ssd, read_ssv
+    notes = []
+    heavy = export_ssp(load_scenario("case1").with_overrides({"run": {"duration": T}}), tmp_path / "c1.ssp",
+                       fmu_dir, step=0.05, log=notes.append)
+    m = re.fullmatch(r"pairing tendon-motion \(explicit loop gain (\S+); the other pairing's hull-motion (\S+); "
+                     r"stable below 1\)", notes[0])
+    assert m, notes[0]
+    assert float(m[1]) < 0.01 < float(m[2])
+
+    def hinge_links(path):
+        ssd = read_ssd(str(path))
+        return {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections
+                if {c.startElement, c.endElement} == {"hull", "tendon"}}
+
+    assert hinge_links(heavy) == {("tendon", "hinge_x", "hull", "hinge_x_end"),
+                                  ("tendon", "hinge_vx", "hull", "hinge_vx_end"),
+                                  ("hull", "hinge_y", "tendon", "hinge_y_end"),
+                                  ("hull", "hinge_vy", "tendon", "hinge_vy_end"),
+                                  ("hull", "reaction_fx", "tendon", "hinge_fx"),
+                                  ("tendon", "reaction_fy", "hull", "hinge_fy")}
+    assert ("tendon", "hinge_y", "hull", "hinge_y_end") in hinge_links(ssp)       # the light hull's pairing
+    with tempfile.TemporaryDirectory() as tmp:
+        zipfile.ZipFile(heavy).extract("resources/tlp.ssv", tmp)
+        ps = {p.name: p.value for p in read_ssv(str(Path(tmp) / "resources/tlp.ssv")).parameters}
+    assert all(ps[k] in (True, "true") for k in ("hull.lateral_force_input", "tendon.top_motion_input",
+                                                  "hull.extrapolate_inputs", "tendon.extrapolate_inputs",
+                                                  "waves.extrapolate_inputs"))

@@ -144,12 +144,15 @@ class SpringTendon:
         """Move the top to where the force held over the step puts it; waves do not load a spring.
         With ``top_path`` = (surge, lateral velocity) [m, m/s] at the step's end, the top goes to that
         surge instead, under the vertical force ``top_force[0]``, and ``top_force[1]`` becomes the
-        lateral force that holds it there (the compliance returned is zero)."""
+        step average (trapezoidal) of the lateral force that holds it on its way there, as the beam's
+        is (the compliance returned is zero)."""
         if top_path is not None:
-            X, f = self._follow(float(top_force[0]), float(top_path[0]))
+            fx = float(top_force[0])
+            X, f = self._follow(fx, float(top_path[0]))
+            f0 = self._follow(fx, float(self.position[1]))[1][1]
             self.velocity = (X - self.position) / dt_macro
             self.position = X
-            self.top_force = f
+            self.top_force = np.array([fx, 0.5 * (f0 + f[1])])
             self.t += dt_macro
             return StepCompliance(position=np.zeros((2, 2)), velocity=np.zeros((2, 2)))
         f = np.array(top_force, dtype=float)

@@ -8,9 +8,15 @@ parameter set with ``component.variable`` names (the form
 
 A generic FMI master exchanges every connection once per step, all FMUs
 stepping from the values at t_n (Jacobi): the hinge pair is then a plain
-connection, tendon top state to hull (``hinge_x`` -> ``hinge_x_end`` ...) and
-hull reaction to tendon. Our master runs the same exchange with
-``--coupling explicit-jacobi``. The values are those our master's own
+connection, in the pairing whose explicit loop gain is the smaller for the
+scenario (``orchestrator/engine/initialise.py``, ``explicit_loop_gains``):
+``hull-motion`` (tendon top state to hull, ``hinge_x`` -> ``hinge_x_end``
+..., hull reaction to tendon) for a light hull, ``tendon-motion`` (the
+tendon's top follows the hull's surge, the hull takes the tendon's lateral
+force and its height, every FMU extrapolating its inputs across the step)
+for a heavy one. Our master runs the same exchange with
+``--coupling explicit-jacobi``; the pairing and both gains are written into
+the system's description and reported through ``log``. The values are those our master's own
 initialisation applies (the hull's static equilibrium, the tendon's static
 shape under its tension, the wave stations at the bodies), and every
 connected input starts at the value of its source after initialisation,
@@ -53,7 +59,9 @@ def _q(prefix, tag):
 
 def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
     """Initialise the system once, as our master does for the explicit exchange, and return (values
-    per component {name: {variable: value}}, the expanded connections, the slaves' variable tables)."""
+    per component {name: {variable: value}}, the expanded connections, {"variables": the slaves'
+    variable tables, "paths": their FMU files, "scheme": the pairing's scheme name, "gains": the
+    loop gain of each pairing})."""
     from orchestrator.engine.cosimulation import FmuSystem
     from orchestrator.engine.system import fmu_paths
     sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
@@ -68,9 +76,18 @@ def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
             values[df].setdefault(dv, float(fmus.slaves[sf].get([sv])[sv]))
         tables = {k: s.variables for k, s in fmus.slaves.items()}
         paths = {k: s.path for k, s in fmus.slaves.items()}
+        scheme, gains = fmus.scheme, dict(fmus.jacobi_gains)
     finally:
         fmus.close()
-    return values, conns, {"variables": tables, "paths": paths}
+    return values, conns, {"variables": tables, "paths": paths, "scheme": scheme, "gains": gains}
+
+
+def pairing_note(info: dict) -> str:
+    """One line on the pairing chosen and both loop gains, from :func:`parameter_values`' info."""
+    g = info["gains"]
+    chosen = info["scheme"].removeprefix("explicit-jacobi-")
+    return (f"pairing {chosen} (explicit loop gain {g[chosen]:.3g}; the other pairing's "
+            + ", ".join(f"{k} {v:.3g}" for k, v in g.items() if k != chosen) + "; stable below 1)")
 
 
 def _ssv_value(parent, typ, value):
@@ -96,12 +113,15 @@ def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> El
 
 
 def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None,
-               ssv_strings: bool = False) -> Path:
+               ssv_strings: bool = False, log=None) -> Path:
     """Write ``sc`` as an SSP file at ``out`` (FMUs from ``fmu_dir``), for a fixed step ``step`` [s].
     ``tlp.ssv`` leaves out String variables unless ``ssv_strings`` (fmpy 0.3.32 cannot set them; without
-    them they are checked to equal the FMUs' defaults, so nothing is lost)."""
+    them they are checked to equal the FMUs' defaults, so nothing is lost). ``log``: called with
+    one line on the pairing chosen (:func:`pairing_note`)."""
     out = Path(out)
     values, conns, info = parameter_values(sc, fmu_dir, step)
+    if log is not None:
+        log(pairing_note(info))
     tables, paths = info["variables"], info["paths"]
     for comp, vals in values.items():
         for var, val in vals.items():
@@ -111,8 +131,8 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
                                  "fmpy's SSP runner cannot set String variables: change the FMU's default")
     root = Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": f"tlp_{sc.name}",
                                                              "generationTool": "tlp-cosim export-ssp"})
-    system = SubElement(root, _q("ssd", "System"), {"name": "tlp",
-                                                    "description": sc["scenario"]["description"] or sc.name})
+    system = SubElement(root, _q("ssd", "System"), {"name": "tlp", "description": (
+        f"{sc['scenario']['description'] or sc.name}; explicit exchange at {step:g} s, {pairing_note(info)}")})
     elements = SubElement(system, _q("ssd", "Elements"))
     used: dict[str, dict[str, str]] = {c: {} for c in values}
     for src, dst in conns:
@@ -181,14 +201,17 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
 OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
 
-def export_osp(sc, out_dir: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None) -> Path:
+def export_osp(sc, out_dir: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None, log=None) -> Path:
     """Write ``sc`` as an Open Simulation Platform system structure: ``out_dir/OspSystemStructure.xml``
     beside copies of the three FMUs, the form libcosim's own configuration loader
     (``CosimExecution.from_osp_config_file``) and the ``cosim`` command line take. The same system as
     :func:`export_ssp`: the same initial values (String ones too: libcosim sets them), the same
-    connections, a fixed step ``step`` [s] (libcosim's ``fixedStep`` algorithm: the explicit exchange)."""
+    connections, a fixed step ``step`` [s] (libcosim's ``fixedStep`` algorithm: the explicit exchange).
+    ``log``: called with one line on the pairing chosen."""
     out_dir = Path(out_dir)
     values, conns, info = parameter_values(sc, fmu_dir, step)
+    if log is not None:
+        log(pairing_note(info))
     tables, paths = info["variables"], info["paths"]
     root = Element(f"{{{OSP_NS}}}OspSystemStructure", {"version": "0.1"})
     SubElement(root, f"{{{OSP_NS}}}StartTime").text = "0.0"
