@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, IMPEDANCE
+
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
 
@@ -45,12 +47,13 @@ def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
     """The loop gain [-] of each pairing of the explicit exchange at step ``step`` [s] (docs/coupling.md,
     "The loop gain of an explicit exchange"), from one still-water step of probe instances at rest:
 
-    - ``hull-motion`` (the hull follows the tendon, the tendon takes the hull's force): the hull's
-      lateral step impedance dF/dY [N/m] (``dfy_dy``, prescribed hinge) times the tendon top's
-      lateral step compliance dY/dF [m/N] (``dy_dfy``);
+    - ``hull-motion`` (the hull follows the tendon, the tendon takes the hull's force): the spectral
+      radius of the hull's step impedance (2 x 4, d step-average force / d end state, prescribed
+      hinge: ``dfx_dx`` ...) times the tendon top's step compliance (4 x 2, d end state / d force:
+      ``dx_dfx`` ...). A heavy hull's impedance is its inertia, in the end velocity's columns;
     - ``tendon-motion`` (the tendon's top follows the hull, the hull takes the tendon's force): the
-      hull's lateral step compliance with its hinge free (``dy_dfy``) times the tendon top's step
-      impedance, the inverse of its compliance.
+      hull's lateral step compliance with its hinge free (``dy_dfy``) over the tendon top's (the
+      inverse of the latter is the motion-driven tendon's impedance).
 
     An explicit exchange is stable where its gain is below one."""
     extra = {"hold_inputs_until": 0.0}
@@ -59,19 +62,27 @@ def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
         t.initialize(0.0, {**sc.tendon_parameters(), **extra}, inputs={"hinge_fx": tension, "hinge_fy": 0.0})
         top = t.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
         t.do_step(0.0, step)
-        c_tendon = abs(t.get(["dy_dfy"])["dy_dfy"])
+        c = t.get(list(COMPLIANCE))
+        # rows (x, y, vx, vy) of the end state, columns (fx, fy)
+        C = np.array([[c[n] for n, i, j, _ in COMPLIANCE_POSITION if i == r] for r in range(2)]
+                     + [[c[n] for n, i, j, _ in COMPLIANCE_VELOCITY if i == r] for r in range(2)])
+        c_tendon = abs(c["dy_dfy"])
     with Slave(paths["hull"], "hull_gain") as h:
         h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "prescribed"},
                      inputs={"hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
                              "hinge_vx_end": 0.0, "hinge_vy_end": 0.0})
         h.do_step(0.0, step)
-        z_hull = abs(h.get(["dfy_dy"])["dfy_dy"])
+        z = h.get([n for n, *_ in IMPEDANCE])
+        Z = np.zeros((2, 4))
+        for n, i, j, _ in IMPEDANCE:
+            Z[i, j] = z[n]
     with Slave(paths["hull"], "hull_gain_free") as h:
         h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "free"},
                      inputs={"hinge_fx": tension, "hinge_fy": 0.0})
         h.do_step(0.0, step)
         c_hull = abs(h.get(["dy_dfy"])["dy_dfy"])
-    return {"hull-motion": z_hull * c_tendon, "tendon-motion": c_hull / max(c_tendon, 1e-300)}
+    return {"hull-motion": float(np.max(np.abs(np.linalg.eigvals(Z @ C)))),
+            "tendon-motion": c_hull / max(c_tendon, 1e-300)}
 
 
 def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mode: str, local: dict,

@@ -9,7 +9,9 @@ the quick reproduction's ``results.json`` and the SSP export of both cases.
 ``tests/test_baseline.py`` runs the same commands and compares. Re-record (and say why in the
 commit) only when a change is meant to alter results. Recorded before the reorganisation into rooms
 (which left them identical), and again for the hull's added mass, the elevation at its waterline and
-the current (docs/model-decisions.md), which changed them.
+the current (docs/model-decisions.md), which changed them. The SSP files of both cases were
+re-recorded when export-ssp began to choose the explicit pairing from the loop gains (both cases
+now export the tendon-motion pairing: docs/coupling.md); the runs were left unchanged.
 """
 from __future__ import annotations
 
