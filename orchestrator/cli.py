@@ -60,6 +60,9 @@ def _add_export_options(p, duration_help: str, out_help: str) -> None:
     p.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
     p.add_argument("--duration", type=float, help=duration_help)
     p.add_argument("--nodes", type=int, help="tendon nodes")
+    p.add_argument("--pairing", choices=("hull-motion", "tendon-motion"),
+                   help="which body takes the motion in the explicit exchange (default: the pairing of smaller "
+                        "loop gain, printed with both gains; docs/coupling.md)")
     p.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
     p.add_argument("--out", help=out_help)
 
@@ -222,7 +225,7 @@ def _cmd_export_ssp(args) -> int:
     sc, fmu_dir = _export_setup(args)
     out = Path(args.out or f"{sc.name}.ssp")
     notes = []
-    export_ssp(sc, out, fmu_dir, step=args.dt, log=notes.append)
+    export_ssp(sc, out, fmu_dir, step=args.dt, log=notes.append, pairing=args.pairing)
     print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange, {notes[0]}); "
           f"run it with libcosim or fmpy (docs/other-tools.md)")
     return 0
@@ -234,7 +237,8 @@ def _cmd_export_osp(args) -> int:
     from orchestrator.export.ssp import export_osp
     sc, fmu_dir = _export_setup(args)
     notes = []
-    path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt, log=notes.append)
+    path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt, log=notes.append,
+                      pairing=args.pairing)
     print(f"{path}: OSP system structure of {sc.name} for a fixed step of {args.dt:g} s ({notes[0]}), beside its "
           f"FMUs; run it "
           f"with libcosim (CosimExecution.from_osp_config_file, or cosim run {path.parent}) (docs/other-tools.md)")

@@ -153,6 +153,49 @@ def test_a_serialised_state_restores_the_same_future(kind, fmus):
         f.close()
 
 
+# the explicit exchange's modes keep their inputs' last sample (extrapolate_inputs): part of the state
+EXTRAPOLATING = {"hull": ({"lateral_force_input": True, "extrapolate_inputs": True}, "hinge_fy", 1e5),
+                 "beam": ({"top_motion_input": True, "extrapolate_inputs": True}, "hinge_vy_end", 0.01),
+                 "spring": ({"top_motion_input": True, "extrapolate_inputs": True}, "hinge_vy_end", 0.01),
+                 "waves": ({"extrapolate_inputs": True}, "station[1].y", 1.0)}
+
+
+@pytest.mark.parametrize("kind", list(EXTRAPOLATING))
+def test_a_serialised_state_keeps_the_inputs_history_the_extrapolation_needs(kind, fmus):
+    """Inputs that change every step, carried across each step from their last two samples: a state saved
+    after two steps and restored after a third gives the third step's outputs again, bit for bit (the
+    last sample restored with it), which differ from those of the inputs held."""
+    switches, name, size = EXTRAPOLATING[kind]
+    f = Fmu(*fmus[kind])
+    try:
+        f.f.setBoolean([f.vr[k] for k in switches], list(switches.values()))
+        f.start()
+        for k in range(2):
+            f.f.setReal([f.vr[name]], [size * (k + 1)])
+            f.f.doStep(0.05 * k, 0.05)
+        blob = f.f.serializeFMUstate(f.f.getFMUstate())
+        f.f.setReal([f.vr[name]], [size * 3.5])
+        f.f.doStep(0.1, 0.05)
+        want = f.outputs(40)
+        f.f.setFMUstate(f.f.deSerializeFMUstate(blob))
+        f.f.setReal([f.vr[name]], [size * 3.5])
+        f.f.doStep(0.1, 0.05)
+        assert f.outputs(40) == want
+        plain = Fmu(*fmus[kind])     # the same three steps, inputs held: another result
+        try:
+            plain.f.setBoolean([plain.vr[k] for k in switches], [v if k != "extrapolate_inputs" else False
+                                                                 for k, v in switches.items()])
+            plain.start()
+            for k, u in enumerate((1.0, 2.0, 3.5)):
+                plain.f.setReal([plain.vr[name]], [size * u])
+                plain.f.doStep(0.05 * k, 0.05)
+            assert plain.outputs(40) != want
+        finally:
+            plain.close()
+    finally:
+        f.close()
+
+
 def test_crafted_other_and_altered_states_are_refused_and_run_nothing(fmus, built_fmus, tmp_path):
     import os
     import pickle

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.engine.coupling import JACOBI, choose_pairing, choose_scheme, make_algorithm, scheme_class
+from orchestrator.engine.coupling import (JACOBI, JACOBI_SCHEMES, choose_pairing, choose_scheme, make_algorithm,
+                                          scheme_class)
 from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, static_state
 from orchestrator.engine.observers import ProgressObserver, TendonShapeObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import Sample, columns
@@ -73,9 +74,9 @@ class FmuSystem:
             tension, lateral_mass = static_state(self.paths["hull"], sc, sc["tendon"]["length"])
             # the explicit exchange's loop gain of each pairing ({pairing: gain}); None for the others
             self.jacobi_gains = None
-            if run["coupling"] == JACOBI:
+            if run["coupling"] == JACOBI or run["coupling"] in JACOBI_SCHEMES:
                 self.jacobi_gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
-                self.scheme = choose_pairing(self.jacobi_gains)
+                self.scheme = choose_pairing(self.jacobi_gains) if run["coupling"] == JACOBI else run["coupling"]
             else:
                 self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
                                             sc["tendon"]["length"], tension, float(run["macro_step"]))

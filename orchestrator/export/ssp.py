@@ -35,7 +35,7 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, register_namespace, tostring
 
 from fmus.common.units import BASE_UNITS
-from orchestrator.engine.coupling import JACOBI
+from orchestrator.engine.coupling import JACOBI, JACOBI_PAIRINGS
 
 __all__ = ["export_ssp", "export_osp", "NS", "OSP_NS", "parameter_values"]
 
@@ -57,14 +57,18 @@ def _q(prefix, tag):
     return f"{{{NS[prefix]}}}{tag}"
 
 
-def parameter_values(sc, fmu_dir, step: float) -> tuple[dict, list, dict]:
+def parameter_values(sc, fmu_dir, step: float, pairing: str | None = None) -> tuple[dict, list, dict]:
     """Initialise the system once, as our master does for the explicit exchange, and return (values
     per component {name: {variable: value}}, the expanded connections, {"variables": the slaves'
     variable tables, "paths": their FMU files, "scheme": the pairing's scheme name, "gains": the
-    loop gain of each pairing})."""
+    loop gain of each pairing}). ``pairing``: "hull-motion" or "tendon-motion" instead of the one of
+    smaller loop gain."""
+    if pairing is not None and pairing not in JACOBI_PAIRINGS:
+        raise ValueError(f"pairing {pairing!r}: choose one of {', '.join(JACOBI_PAIRINGS)}")
     from orchestrator.engine.cosimulation import FmuSystem
     from orchestrator.engine.system import fmu_paths
-    sc = sc.with_overrides({"run": {"coupling": JACOBI, "macro_step": step}})
+    coupling = JACOBI if pairing is None else JACOBI_PAIRINGS[pairing].name
+    sc = sc.with_overrides({"run": {"coupling": coupling, "macro_step": step}})
     fmus = FmuSystem(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), hold=step / 2)
     try:
         values = {k: dict(getattr(s, "applied", {})) for k, s in fmus.slaves.items()}
@@ -86,7 +90,8 @@ def pairing_note(info: dict) -> str:
     """One line on the pairing chosen and both loop gains, from :func:`parameter_values`' info."""
     g = info["gains"]
     chosen = info["scheme"].removeprefix("explicit-jacobi-")
-    return (f"pairing {chosen} (explicit loop gain {g[chosen]:.3g}; the other pairing's "
+    forced = "" if g[chosen] <= min(g.values()) else ", not the smaller: as asked"
+    return (f"pairing {chosen}{forced} (explicit loop gain {g[chosen]:.3g}; the other pairing's "
             + ", ".join(f"{k} {v:.3g}" for k, v in g.items() if k != chosen) + "; stable below 1)")
 
 
@@ -113,13 +118,14 @@ def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> El
 
 
 def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None,
-               ssv_strings: bool = False, log=None) -> Path:
+               ssv_strings: bool = False, log=None, pairing: str | None = None) -> Path:
     """Write ``sc`` as an SSP file at ``out`` (FMUs from ``fmu_dir``), for a fixed step ``step`` [s].
     ``tlp.ssv`` leaves out String variables unless ``ssv_strings`` (fmpy 0.3.32 cannot set them; without
     them they are checked to equal the FMUs' defaults, so nothing is lost). ``log``: called with
-    one line on the pairing chosen (:func:`pairing_note`)."""
+    one line on the pairing chosen (:func:`pairing_note`). ``pairing``: the one to write instead of
+    the one of smaller loop gain."""
     out = Path(out)
-    values, conns, info = parameter_values(sc, fmu_dir, step)
+    values, conns, info = parameter_values(sc, fmu_dir, step, pairing)
     if log is not None:
         log(pairing_note(info))
     tables, paths = info["variables"], info["paths"]
@@ -201,15 +207,16 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
 OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
 
-def export_osp(sc, out_dir: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None, log=None) -> Path:
+def export_osp(sc, out_dir: Path, fmu_dir, step: float = 0.005, stop_time: float | None = None, log=None,
+               pairing: str | None = None) -> Path:
     """Write ``sc`` as an Open Simulation Platform system structure: ``out_dir/OspSystemStructure.xml``
     beside copies of the three FMUs, the form libcosim's own configuration loader
     (``CosimExecution.from_osp_config_file``) and the ``cosim`` command line take. The same system as
     :func:`export_ssp`: the same initial values (String ones too: libcosim sets them), the same
     connections, a fixed step ``step`` [s] (libcosim's ``fixedStep`` algorithm: the explicit exchange).
-    ``log``: called with one line on the pairing chosen."""
+    ``log``: called with one line on the pairing chosen; ``pairing``: as for :func:`export_ssp`."""
     out_dir = Path(out_dir)
-    values, conns, info = parameter_values(sc, fmu_dir, step)
+    values, conns, info = parameter_values(sc, fmu_dir, step, pairing)
     if log is not None:
         log(pairing_note(info))
     tables, paths = info["variables"], info["paths"]
