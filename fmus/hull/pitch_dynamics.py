@@ -16,7 +16,7 @@ forward must be pushed back, so M a Y'' cos phi enters with the sign of
 J_H phi''. The first two, solved for the hinge force with the hinge's
 acceleration given, are the paper's hinge reactions (30)-(31).
 
-Two ways to run it:
+Four ways to run it:
 
 - ``hinge="free"``: the hinge force is an input (held over a macro step)
   and the hull moves as a free body: the partner of the force/force

@@ -69,9 +69,11 @@ class TlpHull(TlpSlave):
         declare_sea_parameters(self, "waves_", "With local_waves: ")
         self.scalar("hinge_fx", C.input, 5.3303e7, "N", "Vertical force of the hull on the tendon top")
         self.scalar("hinge_fy", C.input, 0.0, "N", "Lateral force of the hull on the tendon top")
-        for name, unit, what in (("hinge_x_end", "m", "prescribed mode and lateral_force_input: hinge height at the step's end"),
+        for name, unit, what in (("hinge_x_end", "m", "prescribed mode and lateral_force_input: hinge height at the "
+                                  "step's end"),
                                  ("hinge_y_end", "m", "prescribed mode: hinge surge at the step's end"),
-                                 ("hinge_vx_end", "m/s", "prescribed mode and lateral_force_input: hinge vertical velocity at the step's end"),
+                                 ("hinge_vx_end", "m/s", "prescribed mode and lateral_force_input: hinge vertical "
+                                  "velocity at the step's end"),
                                  ("hinge_vy_end", "m/s", "prescribed mode: hinge lateral velocity at the step's end")):
             self.scalar(name, C.input, 0.0, unit, what)
         self.hinge_x_end = 470.0
@@ -98,8 +100,8 @@ class TlpHull(TlpSlave):
                                  ("fluid_moment", "N.m", "Morison moment about the hinge"),
                                  ("reaction_fx", "N", "Fixed hinge: vertical force on the tendon top; prescribed and "
                                   "lateral_force_input: its step average"),
-                                 ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its step "
-                                  "average; lateral_force_input: the force held"),
+                                 ("reaction_fy", "N", "Fixed hinge: lateral force on the tendon top; prescribed: its "
+                                  "step average; lateral_force_input: the force held"),
                                  ("kinetic_energy", "J", "Kinetic energy of the hull"),
                                  ("lateral_mass", "kg", "Mass the hinge's lateral acceleration moves with the pitch "
                                   "held: the hull's mass plus the column's added mass"),

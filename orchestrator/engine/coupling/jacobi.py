@@ -12,8 +12,9 @@ with the hinge pair included, in one of two pairings:
 - ``explicit-jacobi-tendon-motion``: the tendon's top follows the hull's
   surge and the hull takes the tendon's lateral force (hull
   ``lateral_force_input``, tendon ``top_motion_input``); the hull's height
-  follows the tendon's, the tendon takes the hull's tension; both FMUs
-  extrapolate these inputs across the step (``extrapolate_inputs``).
+  follows the tendon's, the tendon takes the hull's tension; every FMU (the
+  waves' too, for the bodies' positions) extrapolates its inputs across the
+  step (``extrapolate_inputs``).
   Stable for a heavy hull.
 
 ``explicit-jacobi`` picks the one whose loop gain is the smaller
