@@ -154,7 +154,7 @@ def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir,
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)
 
 
-def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ssp(fmu_dir, ssp, tmp_path):
+def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ssp(fmu_dir, ssp, tmp_path, capsys):
     """The light hull keeps hull-motion (the tendon's top drives it); the paper's Case 1, heavy with its
     added mass, gets tendon-motion: the connections turn round, the FMUs' switches are in the parameter
     set (Booleans, which fmpy's runner can set), and the note gives both gains."""
@@ -185,3 +185,10 @@ def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ss
     assert all(ps[k] in (True, "true") for k in ("hull.lateral_force_input", "tendon.top_motion_input",
                                                   "hull.extrapolate_inputs", "tendon.extrapolate_inputs",
                                                   "waves.extrapolate_inputs"))
+    # the command line says what it chose, and a forced pairing says that it was forced
+    from orchestrator.cli import main
+    assert main(["export-ssp", "case1", "--dt", "0.05", "--duration", str(T), "--pairing", "hull-motion",
+                 "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "forced.ssp")]) == 0
+    out = capsys.readouterr().out
+    assert "pairing hull-motion, not the smaller: as asked (explicit loop gain" in out
+    assert ("tendon", "hinge_y", "hull", "hinge_y_end") in hinge_links(tmp_path / "forced.ssp")
