@@ -65,8 +65,12 @@ def test_a_spring_top_moved_to_a_surge_pulls_with_the_pendulum_force(EA):
     L = s.chord(tension)
     assert s.top_force[1] == pytest.approx(0.5 * T * 3.0 / math.sqrt(L * L - 9.0), rel=1e-12)
     assert s.position[0] == pytest.approx(math.sqrt(L * L - 9.0), rel=1e-12)
-    s.advance(H, (T, 0.0), top_path=(3.0, 0.0))
+    s.advance(H, (T, 0.0), top_path=(3.0, 0.5))
     assert s.top_force[1] == pytest.approx(T * 3.0 / math.sqrt(L * L - 9.0), rel=1e-12)
+    # the top's velocity is the path's derivative on the chord, not a difference over the step: a hull
+    # that follows the height on a cubic needs slopes that belong to the positions
+    assert s.velocity[1] == 0.5
+    assert s.velocity[0] == pytest.approx(-3.0 * 0.5 / math.sqrt(L * L - 9.0), rel=1e-12)
 
 
 def test_a_spring_refuses_a_surge_beyond_its_length_and_a_pushing_force():

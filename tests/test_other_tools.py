@@ -192,3 +192,7 @@ def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ss
     out = capsys.readouterr().out
     assert "pairing hull-motion, not the smaller: as asked (explicit loop gain" in out
     assert ("tendon", "hinge_y", "hull", "hinge_y_end") in hinge_links(tmp_path / "forced.ssp")
+    # a step longer than the scenario's row interval (0.1 s) is the importer's business, not an error
+    assert main(["export-ssp", "case1", "--dt", "0.2", "--duration", str(T), "--fmu-dir", str(fmu_dir),
+                 "--out", str(tmp_path / "coarse.ssp")]) == 0
+    assert "pairing tendon-motion" in capsys.readouterr().out

@@ -150,7 +150,11 @@ class SpringTendon:
             fx = float(top_force[0])
             X, f = self._follow(fx, float(top_path[0]))
             f0 = self._follow(fx, float(self.position[1]))[1][1]
-            self.velocity = (X - self.position) / dt_macro
+            # the top's velocity on the chord at the step's end, d/dt of (sqrt(L^2 - y^2), y) with the
+            # chord's length held: the derivative of the path, which a hull following the height needs
+            # (a difference over the step lags it by half a step, and its cubic then swings)
+            vy = float(top_path[1])
+            self.velocity = np.array([-X[1] * vy / X[0], vy])
             self.position = X
             self.top_force = np.array([fx, 0.5 * (f0 + f[1])])
             self.t += dt_macro

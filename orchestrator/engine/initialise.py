@@ -142,4 +142,5 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
         station[f"station[{NT + k}].y"] = hs[f"strip[{k}].y"]
     waves.initialize(0.0, {**sc.waves_parameters(), **extra,
                            **({"extrapolate_inputs": True} if tendon_motion else {})}, inputs=station)
-    return np.array([T0, 0.0])
+    # the tendon's pull at rest: with an initial offset it holds the top back (its static lateral force)
+    return np.array([T0, top["reaction_fy"]])

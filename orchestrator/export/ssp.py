@@ -68,7 +68,9 @@ def parameter_values(sc, fmu_dir, step: float, pairing: str | None = None) -> tu
     from orchestrator.engine.cosimulation import FmuSystem
     from orchestrator.engine.system import fmu_paths
     coupling = JACOBI if pairing is None else JACOBI_PAIRINGS[pairing].name
-    sc = sc.with_overrides({"run": {"coupling": coupling, "macro_step": step}})
+    # the importer's step is the run's (and the rows our master would write, a multiple of it, are not
+    # the export's concern)
+    sc = sc.with_overrides({"run": {"coupling": coupling, "macro_step": step, "output_interval": step}})
     fmus = FmuSystem(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), hold=step / 2)
     try:
         values = {k: dict(getattr(s, "applied", {})) for k, s in fmus.slaves.items()}
