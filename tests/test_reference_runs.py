@@ -54,14 +54,20 @@ def test_600s_run_matches_the_numpy_implementation(fmu_dir, tmp_path, name):
     ref = REF[name]
     np.testing.assert_array_equal(d["time_s"], ref[0])
     for i, c in enumerate(COLS[1:], start=1):
-        scale = np.std(ref[i])
+        x, r = d[c], ref[i]
+        if c == "hinge_fy_N":
+            # at t = 0 the present code reports the tendon's static pull on the offset top, its start
+            # force since issue 15 (the numpy code reported zero there, and a Case 2 spring from an
+            # offset failed on it); from the first step on the two are the same physics
+            x, r = x[1:], r[1:]
+        scale = np.std(r)
         if scale == 0.0:
-            assert np.all(d[c] == ref[i]), c
+            assert np.all(x == r), c
             continue
-        err = np.sqrt(np.mean((d[c] - ref[i]) ** 2)) / scale
+        err = np.sqrt(np.mean((x - r) ** 2)) / scale
         # both files round to 10 significant digits: a uniform error of one unit of the last digit,
         # RMS unit / sqrt(12) each; relative to a small spread about a large mean (Case 2's tilted
         # pitch: 0.4627 rad, std 1.1e-3) that floor alone is a few 1e-8
-        unit = 10.0 ** (np.floor(np.log10(np.max(np.abs(ref[i])))) - 9)
+        unit = 10.0 ** (np.floor(np.log10(np.max(np.abs(r)))) - 9)
         floor = np.sqrt(2.0 / 12.0) * unit / scale
         assert err < 1e-8 + 3 * floor, (name, c, err, floor)
