@@ -11,7 +11,10 @@ commit) only when a change is meant to alter results. Recorded before the reorga
 (which left them identical), and again for the hull's added mass, the elevation at its waterline and
 the current (docs/model-decisions.md), which changed them. The SSP files of both cases were
 re-recorded when export-ssp began to choose the explicit pairing from the loop gains (both cases
-now export the tendon-motion pairing: docs/coupling.md); the runs were left unchanged.
+now export the tendon-motion pairing: docs/coupling.md); the runs were left unchanged. The quick
+reproduction's ``results.json`` was re-recorded when a run from an initial offset began to start
+with the tendon's static lateral pull as the hinge force (its free vibrations' Newton stops
+elsewhere inside its tolerance: up to 7e-5 of a near-zero mean).
 """
 from __future__ import annotations
 
