@@ -256,7 +256,8 @@ class TlpHull(TlpSlave):
                                (self.hinge_x_end, self.hinge_y_end, self.hinge_vx_end, self.hinge_vy_end))
             self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
-            self._coupling_history.record(current_time, np.array([self.hinge_fy]))
+            if self.extrapolate_inputs and self.lateral_force_input:    # read only then
+                self._coupling_history.record(current_time, np.array([self.hinge_fy]))
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             return self.discard(exc, f"step at t = {current_time:g} s")

@@ -205,7 +205,8 @@ class TendonFmuBase(TlpSlave):
             self._compliance = self.model.advance(step_size, (fx, self.hinge_fy), kin, top_path=path)
             self.physics_wall_time += perf_counter() - t0
             self._history.record(current_time, self._du, self._dw)
-            self._coupling_history.record(current_time, np.array([self.hinge_fx, self.hinge_vy_end]))
+            if self.extrapolate_inputs:      # the samples are read only then
+                self._coupling_history.record(current_time, np.array([self.hinge_fx, self.hinge_vy_end]))
             self.outputs_changed()
         except Exception as exc:  # noqa: BLE001 - never let an exception leave do_step
             return self.discard(exc, f"step at t = {current_time:g} s")
