@@ -72,7 +72,7 @@ def test_uniform_current_on_the_upright_column_against_closed_form_drag():
     """F = rho CD D U^2 L_HS / 2 on the upright column at rest, and its moment about the hinge
     rho CD D U^2 L_HS^2 / 4: the current through the sea model and the hull's Morison strips."""
     U = 1.3
-    p = HullProperties(CM=0.0)
+    p = HullProperties(CM=0.0, added_mass="none")
     hull = RigidHull(p, 470.0, 0.0, 0.0, hinge="fixed")
     L = hydrostatics(p, 470.0, 0.0).submerged_length
     sx, sy = strip_positions(hull.q, p.n_strips, L)

@@ -149,11 +149,11 @@ def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
 
 def test_lateral_mass_is_the_hull_mass_plus_the_columns_added_mass(built_fmus):
     """M_YY = M + m_a L_HS cos^2(phi) (the added mass acts normal to the axis), what the engine's
-    ``auto`` coupling choice takes; M alone with CA_body = 0."""
+    ``auto`` coupling choice takes; M alone with added_mass = "none"."""
     props = HullProperties(**CASE2)
     e = stable_equilibrium(props, 470.0)
     L = 30.0 / math.cos(e.pitch)
-    for ca, want in ((1.0, 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), (0.0, 4.53e6)):
+    for ca, want in (("strip", 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), ("none", 4.53e6)):
         with Slave(built_fmus["hull"], "hull") as s:
-            s.initialize(0.0, dict(CASE2, hinge_mode="fixed", CA_body=ca))
+            s.initialize(0.0, dict(CASE2, hinge_mode="fixed", added_mass=ca))
             assert s.get(["lateral_mass"])["lateral_mass"] == pytest.approx(want, rel=1e-9)

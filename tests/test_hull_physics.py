@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 from fmus.common.checks import ModelAssumptionError, ParameterError
 from fmus.hull.column_loads import StripKinematics, column_loads
 from fmus.hull.equilibrium import pitch_equilibria, pitch_stiffness, stable_equilibrium, static_moment
-from fmus.hull.hydrostatics import hydrostatics
+from fmus.hull.hydrostatics import BOTTOM_DRY, TOP_WET, hydrostatics
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 
@@ -81,19 +81,20 @@ def measured_period(t, x):
     return np.diff(tc).mean()
 
 
-@pytest.mark.parametrize("CA_body", [0.0, 1.0])
-def test_small_pitch_natural_frequency_with_hinge_fixed(CA_body):
+@pytest.mark.parametrize("reading", ["none", "strip", "scaled", "lumped"])
+def test_small_pitch_natural_frequency_with_hinge_fixed(reading):
     """omega = sqrt(k_phi / J), k_phi = F_b (DH^2/(16 L_HS) + L_HS/2) - M g a (Case 1, no drag), with
-    J = J_H + m_a L_HS^3 / 3: the pitch inertia about the hinge plus the column's added mass, m_a per
-    length (CA rho pi DH^2/4 times the volume factor) at the distance along the axis."""
-    p = HullProperties(mass=453.0, inertia_cm=171.0, CD=0.0, hht_alpha=0.0, max_substep=0.0005, CA_body=CA_body)
+    J the pitch inertia about the hinge plus the column's added mass under each reading: m_a L_HS^3 / 3
+    spread along the axis (m_a = (CM - 1) rho pi DH^2/4 per length, times the volume factor when
+    ``scaled``), or m_a L_HS a^2 lumped at the centre of mass."""
+    p = HullProperties(mass=453.0, inertia_cm=171.0, CD=0.0, hht_alpha=0.0, max_substep=0.0005, added_mass=reading)
     k = pitch_stiffness(p, 470.0)
     assert k == pytest.approx(53.307e6 * (900 / 480 + 15) - 453 * 9.81 * 25, rel=1e-4)
-    m_a = CA_body * 1025.0 * math.pi * 15.0**2 * 0.25
+    m_a = {"none": 0.0, "strip": 1.0, "scaled": 0.25, "lumped": 1.0}[reading] * 1025.0 * math.pi * 15.0**2
     assert p.added_mass_per_length == pytest.approx(m_a, rel=1e-12)
-    J = p.inertia_hinge + m_a * 30.0**3 / 3
+    J = p.inertia_hinge + (m_a * 30.0 * 25.0**2 if reading == "lumped" else m_a * 30.0**3 / 3)
     omega = math.sqrt(k / J)
-    h = 0.0005 if CA_body == 0 else 0.005
+    h = 0.0005 if reading == "none" else 0.005
     t, phi, _ = pitch_free_vibration(p, 1e-4, T=3 * 2 * math.pi / omega, h=h)
     period = measured_period(t, phi)
     # trapezoidal period error (omega dt)^2/12 < 1e-4; amplitude effects O(phi0^2) ~ 1e-8
@@ -160,7 +161,7 @@ def test_morison_uniform_steady_current_on_upright_column():
 
 
 def test_morison_uniform_oscillating_flow():
-    p = HullProperties(n_strips=10, inertia_volume_scaling=False)
+    p = HullProperties(n_strips=10)
     U, w = 2.0, 0.7
     L = 30.0
     for t in np.linspace(0, 10, 17):
@@ -171,13 +172,17 @@ def test_morison_uniform_oscillating_flow():
         assert Q[1] == pytest.approx(exact, rel=1e-13, abs=1e-6)
 
 
-def test_volume_factor_scales_the_inertia_force_by_default():
+def test_volume_factor_scales_the_inertia_force_only_in_the_scaled_reading():
+    """The paper's factor reduces the buoyancy's volume (eq. 34); the Morison inertia force acts on the
+    full section in every reading but ``scaled``, where it is times the volume factor."""
     kin = StripKinematics(np.zeros(10), np.zeros(10), np.full(10, 0.4), np.zeros(10))
     q = np.array([470.0, 0.0, 0.0])
-    scaled, _ = column_loads(HullProperties(), q, np.zeros(3), 30.0, kin)
-    full, _ = column_loads(HullProperties(inertia_volume_scaling=False), q, np.zeros(3), 30.0, kin)
-    assert scaled[1] == pytest.approx(0.25 * full[1], rel=1e-14)
+    full, _ = column_loads(HullProperties(), q, np.zeros(3), 30.0, kin)
     assert full[1] == pytest.approx(2.0 * 1025 * math.pi * 15.0**2 * 0.4 * 30.0, rel=1e-14)
+    for reading in ("lumped", "none"):
+        assert column_loads(HullProperties(added_mass=reading), q, np.zeros(3), 30.0, kin)[0][1] == full[1]
+    scaled, _ = column_loads(HullProperties(added_mass="scaled"), q, np.zeros(3), 30.0, kin)
+    assert scaled[1] == pytest.approx(0.25 * full[1], rel=1e-14)
 
 
 def test_tilted_column_load_is_normal_to_axis():
@@ -195,7 +200,7 @@ def test_free_body_hinge_force_gives_newtons_law_for_the_centre_of_mass():
     """The sign of the inertia coupling (eq. 36 misprint): with no water and no gravity, a constant force at
     the hinge accelerates the centre of mass by F/M whatever the pitch does; the angular momentum about the
     centre of mass changes by the hinge force's moment."""
-    p = HullProperties(mass=1000.0, inertia_cm=500.0, water_density=1e-12, g=1e-12, CD=0.0, CM=0.0,
+    p = HullProperties(mass=1000.0, inertia_cm=500.0, water_density=1e-12, g=1e-12, CD=0.0, CM=0.0, added_mass="none",
                        hht_alpha=0.0, max_substep=0.0002)
     hull = RigidHull(p, 480.0, 0.0, 0.2, hinge="free")   # water and gravity are all but switched off
     F = np.array([0.0, 50.0])   # force of the hull on the tendon; the hull feels -F
@@ -251,8 +256,9 @@ def test_free_hull_step_compliance_matches_finite_differences():
     assert c.position[1, 1] < 0 and c.velocity[1, 1] < 0
 
 
-@pytest.mark.parametrize("max_substep,rtol,CA_body", [(0.05, 0.05, 0.0), (0.01, 0.25, 0.0), (0.05, 0.15, 1.0)])
-def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol, CA_body):
+@pytest.mark.parametrize("max_substep,rtol,reading", [(0.05, 0.05, "none"), (0.01, 0.25, "none"),
+                                                       (0.05, 0.15, "strip")])
+def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol, reading):
     """d(step-average force on the tendon)/d(hinge end state): the Newton matrix of the motion/force coupling.
 
     With one substep per macro step the dominant entries agree within 5 %. With the default five, the
@@ -265,7 +271,7 @@ def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol
     velocity) comes out 13 % low."""
     sea = SeaAtHull(0.3, 0.1, StripKinematics(np.full(10, 0.4), np.full(10, 0.1), np.full(10, 0.05), np.zeros(10)))
     for props in (CASE1, CASE2):
-        props = dataclasses.replace(props, max_substep=max_substep, CA_body=CA_body)
+        props = dataclasses.replace(props, max_substep=max_substep, added_mass=reading)
         hull = RigidHull(props, 470.0, 0.5, 0.05, hinge="prescribed")
         hull.qd = np.array([0.0, 0.1, 0.01])
         st = hull.get_state()
@@ -299,11 +305,21 @@ def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol
                                           (dict(hinge_height=499.0, pitch=0.2), "hull bottom"),
                                           (dict(pitch=0.9), "max_pitch")])
 def test_model_range_is_checked_with_time_and_values(kwargs, where):
-    hull = RigidHull(CASE1, **{"hinge_height": 470.0, **kwargs}, hinge="fixed")
+    """The strict model (``stop_on_submergence``) stops at a face crossing the surface, with the time and
+    the face; by default only the pitch limit stops, and the faces are reported by ``faces``."""
+    strict = dataclasses.replace(CASE1, stop_on_submergence=True)
+    hull = RigidHull(strict, **{"hinge_height": 470.0, **kwargs}, hinge="fixed")
     hull.t = 3.25
     with pytest.raises(ModelAssumptionError) as err:
         hull.advance(0.01)
     assert "t = 3.25 s" in str(err.value) and where in str(err.value)
+    hull = RigidHull(CASE1, **{"hinge_height": 470.0, **kwargs}, hinge="fixed")
+    if where == "max_pitch":
+        with pytest.raises(ModelAssumptionError, match="max_pitch"):
+            hull.advance(0.01)
+        return
+    hull.advance(0.01)
+    assert hull.faces() == {"hull top": TOP_WET, "hull bottom": BOTTOM_DRY}[where]
 
 
 def test_bad_properties_refused():
@@ -316,7 +332,14 @@ def test_bad_properties_refused():
 @pytest.mark.parametrize("props,q,qd", [
     (CASE1, (470.0, 0.5, 0.05), (0.01, 0.3, 0.2)),
     (CASE2, (469.0, -2.0, 0.46), (-0.05, 0.1, -0.02)),
-    (HullProperties(CA_body=1.0), (471.0, 1.0, -0.1), (0.0, -0.4, 0.05)),
+    (HullProperties(), (471.0, 1.0, -0.1), (0.0, -0.4, 0.05)),
+    (HullProperties(added_mass="lumped"), (471.0, 1.0, -0.1), (0.0, -0.4, 0.05)),
+    (HullProperties(added_mass="scaled"), (471.0, 1.0, -0.1), (0.0, -0.4, 0.05)),
+    # the top face crossing the surface, and the bottom face (the hinge 2 m below it)
+    (CASE2, (469.0, -2.0, 0.72), (-0.05, 0.1, -0.02)),
+    (HullProperties(added_mass="lumped"), (497.0, 1.0, 0.3), (0.0, -0.4, 0.05)),
+    # wholly under water
+    (CASE2, (500.0 - 55.0, 1.0, 0.2), (0.01, 0.2, 0.03)),
 ])
 def test_analytic_stiffness_is_the_derivative_of_the_forces(props, q, qd):
     """K = -dQ/dq of the kernel (hydrostatics through L_HS(X, phi), gravity, centripetal terms, Morison

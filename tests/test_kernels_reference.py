@@ -41,7 +41,7 @@ def _rel(a, b):
                                        ("case2", "fixed"), ("case2", "free")])
 def test_hull_step_replays_numpy_results(case, mode):
     m, j = CASES[case]
-    p = HullProperties(mass=m, inertia_cm=j, CA_body=0.0)   # as recorded: before the added mass was on
+    p = HullProperties(mass=m, inertia_cm=j, added_mass="none")   # as recorded: before the added mass was on
     g = {k[len(f"hull_{case}_{mode}_"):]: REF[k] for k in REF.files if k.startswith(f"hull_{case}_{mode}_")}
     worst = {k: 0.0 for k in ("q1", "qd1", "qdd1", "reaction", "impedance", "cx", "cv")}
     for n in range(len(g["q"])):
@@ -72,7 +72,7 @@ def test_hull_impedance_is_the_derivative_of_the_step(case):
     the end state. What the tangent leaves out (the mass matrix's change with the pitch times the
     acceleration) is below 2e-3 of the largest entry."""
     m, j = CASES[case]
-    p = HullProperties(mass=m, inertia_cm=j, CA_body=0.0)   # as recorded: before the added mass was on
+    p = HullProperties(mass=m, inertia_cm=j, added_mass="none")   # as recorded: before the added mass was on
     g = {k[len(f"hull_{case}_prescribed_"):]: REF[k] for k in REF.files if k.startswith(f"hull_{case}_prescribed_")}
     for n in (5, 20, 39):
         def run(end):

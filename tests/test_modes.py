@@ -20,7 +20,7 @@ def test_case1_beam_modes_match_the_tendon_eigenproblem_with_the_hull_as_a_top_m
     (another code path: BeamTendon.modes assembles K and M directly, natural_modes differentiates the
     monolithic residual). The pitch coupling through the hull's centre of mass shifts it by less than
     0.1 %."""
-    res = natural_modes(load_scenario("case1").with_overrides({"hull": {"CA_body": 0.0}}))
+    res = natural_modes(load_scenario("case1").with_overrides({"hull": {"added_mass": "none"}}))
     w, _ = BeamTendon(TendonProperties()).modes(res.equilibrium_tension_N, top_fixed=False, extra_top_mass=453.0)
     f_tendon = w[:4] / (2 * math.pi)
     f_ours = [m.frequency_hz for m in res.modes[:4]]
@@ -71,7 +71,7 @@ def test_spring_modes_are_a_pendulum_with_the_hulls_pitch_coupling():
     f_pend = math.sqrt(res.equilibrium_tension_N / 470.0 / M_YY) / (2 * math.pi)
     assert res.dominant("surge").frequency_hz == pytest.approx(f_pend, rel=0.02)
     assert res.dominant("surge").frequency_hz < f_pend
-    light = {"hull": {"CA_body": 0.0}}
+    light = {"hull": {"added_mass": "none"}}
     spring = {"tendon": {"model": "spring"}}
     c1 = load_scenario("case1")
     assert natural_modes(c1.with_overrides({**light, **spring})).dominant("surge").frequency_hz > \

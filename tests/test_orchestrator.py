@@ -135,7 +135,7 @@ def sweep_overrides(M):
     free vibration is where the coupling, and only the coupling, is tested. No added mass: the sweep
     is of the hull's own mass, and the column's 6e6 kg of added mass would make every hull heavy."""
     rho_g_V = 1025 * 9.81 * math.pi * 15.0**2 * 30.0
-    return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0, "CA_body": 0.0,
+    return {"hull": {"mass": M, "inertia_cm": M * 0.614**2, "cm_height": 10.0, "added_mass": "none",
                      "volume_factor": (M * 9.81 + 6.0e7) / rho_g_V,
                      # the reference integrates with the trapezoidal rule at 0.05 s: so does the hull
                      # here, so that what differs is the coupling alone

@@ -13,7 +13,7 @@ the rounding floor of the files, and is about 1e-10 in fact.
 
 The numpy code's physics is that of the first round: no hull added mass, and the hull's buoyancy at
 the elevation at y = 0. The free vibrations (still water: the elevation is zero everywhere) are
-compared with ``CA_body = 0``; the runs in waves can no longer be, since the buoyancy takes the
+compared with ``added_mass = "none"``; the runs in waves can no longer be, since the buoyancy takes the
 elevation at the hull's waterline (docs/model-decisions.md), and their recorded references are kept
 in the file for the record only. The kernels in waves are checked against the numpy code one step at
 a time in tests/test_kernels_reference.py.
@@ -35,7 +35,7 @@ CASES = {
     "case1_free": ("case1", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
     "case2_free": ("case2", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
 }
-FIRST_ROUND = {"CA_body": 0.0}     # the numpy code's hull: no added mass
+FIRST_ROUND = {"added_mass": "none"}     # the numpy code's hull: no added mass
 
 
 @pytest.fixture(scope="module")

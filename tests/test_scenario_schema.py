@@ -178,7 +178,7 @@ def runnable(draw):
                       "spectrum": draw(st.sampled_from(["pierson-moskowitz", "jonswap"])),
                       "n_components": draw(st.integers(1, 300))},
             "hull": {"CD": draw(st.floats(0.0, 10.0)), "max_pitch": draw(st.floats(0.05, 1.5)),
-                     "CA_body": draw(st.floats(0.0, 10.0))},
+                     "added_mass": draw(st.sampled_from(["strip", "lumped", "scaled", "none"]))},
             "tendon": {"model": draw(st.sampled_from(["beam", "spring"]))},
             "run": {"duration": 1.0, "macro_step": 0.05, "output_interval": 0.1,
                     "forcing": draw(st.sampled_from(["none", "hull", "all"])),

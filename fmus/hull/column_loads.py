@@ -46,10 +46,11 @@ def strip_centres(X, Y, phi, submerged_length, sx, sy):
         sy[i] = Y + zeta * s
 
 
-def strip_positions(q, n: int, submerged_length: float):
-    """Heights above the sea floor and horizontal positions [m] of the strip centres."""
+def strip_positions(q, n: int, submerged_length: float, length: float = math.inf):
+    """Heights above the sea floor and horizontal positions [m] of the strip centres on the wet part
+    of the axis, up to ``submerged_length`` L_HS [m] or the hull's ``length`` [m] if the top is under."""
     sx, sy = np.empty(n), np.empty(n)
-    strip_centres(float(q[0]), float(q[1]), float(q[2]), float(submerged_length), sx, sy)
+    strip_centres(float(q[0]), float(q[1]), float(q[2]), min(float(submerged_length), float(length)), sx, sy)
     return sx, sy
 
 
@@ -126,10 +127,9 @@ def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C
 
 
 def morison_constants(p: HullProperties):
-    """(kd, ki) of the column: CD rho D / 2 [kg/m2] and the inertia CM rho pi D^2 / 4 [kg/m], with the
-    volume factor on the inertia when ``inertia_volume_scaling``."""
-    cm = p.CM * (p.volume_factor if p.inertia_volume_scaling else 1.0)
-    return _morison_constants(p.outer_diameter, p.water_density, p.CD, cm)
+    """(kd, ki) of the column: CD rho D / 2 [kg/m2] and the inertia CM rho pi D^2 / 4 [kg/m] on the
+    full section (times the volume factor with ``added_mass = "scaled"``)."""
+    return _morison_constants(p.outer_diameter, p.water_density, p.CD, p.CM * p.inertia_scale)
 
 
 def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: StripKinematics):
@@ -143,6 +143,6 @@ def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: Strip
     kd, ki = morison_constants(p)
     Q, C, K = np.empty(3), np.empty((3, 3)), np.empty((3, 3))
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
-    column_loads_kernel(kd, ki, float(q[2]), f(qdot), float(submerged_length), 0.0, 0.0,
+    column_loads_kernel(kd, ki, float(q[2]), f(qdot), min(float(submerged_length), p.length), 0.0, 0.0,
                         f(kin.u), f(kin.w), f(kin.du), f(kin.dw), Q, C, K)
     return Q, C

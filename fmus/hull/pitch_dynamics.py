@@ -72,7 +72,8 @@ from fmus.hull.hinge_modes import (FIXED, FREE, HINGE_MODES, MIXED, PRESCRIBED, 
                                    prescribed_reaction, prescribed_sensitivities, prescribed_start)
 from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
                                    strip_positions)
-from fmus.hull.hydrostatics import buoyancy, check_submergence_length, hydrostatics, submergence_code
+from fmus.hull.hydrostatics import (buoyancy, check_submergence_length, face_flags, hydrostatics, submergence_code,
+                                    wet_length)
 from fmus.hull.properties import HullProperties
 from fmus.hull.small_linalg import matmul
 
@@ -81,7 +82,7 @@ __all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "k
 
 
 # layout of the parameter vector the kernels take (kernel_parameters)
-_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH = range(14)
+_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH, _LUMPED, _STRICT = range(16)
 
 
 def kernel_parameters(p: HullProperties) -> np.ndarray:
@@ -89,7 +90,8 @@ def kernel_parameters(p: HullProperties) -> np.ndarray:
     kd, ki = morison_constants(p)
     return np.array([p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
                      p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
-                     kd, ki, p.added_mass_per_length, p.hht_alpha, p.length, p.max_pitch])
+                     kd, ki, p.added_mass_per_length, p.hht_alpha, p.length, p.max_pitch,
+                     1.0 if p.added_mass == "lumped" else 0.0, 1.0 if p.stop_on_submergence else 0.0])
 
 
 class SeaAtHull:
@@ -122,23 +124,30 @@ def hull_forces(hp, q, qd, eta, u, w, du, dw, Q, Qf, C, K, Kf):
     ``Kf`` is work space. Returns (L_HS, buoyancy, arm).
     """
     L, Fb, arm, _, _, dL_dX, dL_dphi, dFb_dX, dFb_dphi, dM_dX, dM_dphi = buoyancy(
-        hp[_DEPTH], eta, hp[_RGFA], hp[_RAD], hp[_DIAM], q[0], q[2])
-    column_loads_kernel(hp[_KD], hp[_KI], q[2], qd, L, dL_dX, dL_dphi, u, w, du, dw, Qf, C, Kf)
+        hp[_DEPTH], eta, hp[_RGFA], hp[_RAD], hp[_LENGTH], q[0], q[2])
+    # the strips cover the wet part of the axis: all of it once the top is under
+    Lw, dLw = wet_length(hp[_LENGTH], L)
+    column_loads_kernel(hp[_KD], hp[_KI], q[2], qd, Lw, dL_dX * dLw, dL_dphi * dLw, u, w, du, dw, Qf, C, Kf)
     M, a, g = hp[_M], hp[_A], hp[_G]
+    # the centripetal terms of the inertia: the hull's mass, and a lumped added mass at its centre
+    Mi = M + (hp[_MA] * Lw if hp[_LUMPED] > 0.0 else 0.0)
+    dMi_dX = hp[_MA] * dLw * dL_dX if hp[_LUMPED] > 0.0 else 0.0
+    dMi_dphi = hp[_MA] * dLw * dL_dphi if hp[_LUMPED] > 0.0 else 0.0
     s, c = math.sin(q[2]), math.cos(q[2])
     p2 = qd[2] ** 2
-    Q[0] = (Fb - M * g + M * a * c * p2) + Qf[0]
-    Q[1] = M * a * s * p2 + Qf[1]
+    Q[0] = (Fb - M * g + Mi * a * c * p2) + Qf[0]
+    Q[1] = Mi * a * s * p2 + Qf[1]
     Q[2] = (M * g * a * s + -Fb * arm) + Qf[2]
     # centripetal terms' velocity derivative
-    C[0, 2] += 2 * M * a * c * qd[2]
-    C[1, 2] += 2 * M * a * s * qd[2]
+    C[0, 2] += 2 * Mi * a * c * qd[2]
+    C[1, 2] += 2 * Mi * a * s * qd[2]
     for i in range(3):
         for j in range(3):
             K[i, j] = -Kf[i, j]
-    K[0, 0] -= dFb_dX
-    K[0, 2] -= dFb_dphi - M * a * s * p2
-    K[1, 2] -= M * a * c * p2
+    K[0, 0] -= dFb_dX + dMi_dX * a * c * p2
+    K[0, 2] -= dFb_dphi - Mi * a * s * p2 + dMi_dphi * a * c * p2
+    K[1, 0] -= dMi_dX * a * s * p2
+    K[1, 2] -= Mi * a * c * p2 + dMi_dphi * a * s * p2
     K[2, 0] -= dM_dX
     K[2, 2] -= M * g * a * c + dM_dphi
     return L, Fb, arm
@@ -146,28 +155,31 @@ def hull_forces(hp, q, qd, eta, u, w, du, dw, Q, Qf, C, K, Kf):
 
 @kernel
 def hull_mass(hp, q, L, Mm):
-    """Mass matrix of (X, Y, phi) [kg, kg m, kg m2] into Mm, with the column's lateral added mass."""
+    """Mass matrix of (X, Y, phi) [kg, kg m, kg m2] into Mm, with the added mass of the wet column
+    (L: L_HS [m]): spread along it normal to the axis, or lumped at the centre of mass."""
     M, a = hp[_M], hp[_A]
     s, c = math.sin(q[2]), math.cos(q[2])
-    Mm[0, 0] = M
-    Mm[0, 1] = 0.0
-    Mm[0, 2] = -M * a * s
-    Mm[1, 0] = 0.0
-    Mm[1, 1] = M
-    Mm[1, 2] = M * a * c
-    Mm[2, 0] = -M * a * s
-    Mm[2, 1] = M * a * c
-    Mm[2, 2] = hp[_JH]
+    Lw = wet_length(hp[_LENGTH], L)[0]
     ma = hp[_MA]
-    if ma > 0.0 and L > 0.0:
-        # lateral added mass on the submerged column: m_a int n n^T dzeta, n = (-s, c, zeta)
+    Mt = M + ma * Lw if hp[_LUMPED] > 0.0 else M
+    Mm[0, 0] = Mt
+    Mm[0, 1] = 0.0
+    Mm[0, 2] = -Mt * a * s
+    Mm[1, 0] = 0.0
+    Mm[1, 1] = Mt
+    Mm[1, 2] = Mt * a * c
+    Mm[2, 0] = -Mt * a * s
+    Mm[2, 1] = Mt * a * c
+    Mm[2, 2] = hp[_JH] + (Mt - M) * a * a
+    if ma > 0.0 and Lw > 0.0 and hp[_LUMPED] == 0.0:
+        # lateral added mass on the wet column: m_a int n n^T dzeta, n = (-s, c, zeta)
         n0 = (-s, c, 0.0)
         for i in range(3):
             for j in range(3):
                 e_i = 1.0 if i == 2 else 0.0
                 e_j = 1.0 if j == 2 else 0.0
-                Mm[i, j] += ma * (L * n0[i] * n0[j] + L * L / 2 * (n0[i] * e_j + e_i * n0[j])
-                                  + L ** 3 / 3 * e_i * e_j)
+                Mm[i, j] += ma * (Lw * n0[i] * n0[j] + Lw * Lw / 2 * (n0[i] * e_j + e_i * n0[j])
+                                  + Lw ** 3 / 3 * e_i * e_j)
 
 
 @kernel
@@ -335,13 +347,14 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         for j in range(2):
             sq_out[i, j] = sq[i, j]
             sp_out[i, j] = sp[i, j]
-    strip_centres(q[0], q[1], q[2], L_end, strip_x, strip_y)
+    strip_centres(q[0], q[1], q[2], wet_length(hp[_LENGTH], L_end)[0], strip_x, strip_y)
     finite = True
     for i in range(3):
         if not (math.isfinite(q[i]) and math.isfinite(qd[i])):
             finite = False
-    in_range = (submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L0, q0[2]) == 0
-                and submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L_end, q[2]) == 0)
+    strict = hp[_STRICT] > 0.0
+    in_range = (submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L0, q0[2], strict) == 0
+                and submergence_code(hp[_RAD], hp[_LENGTH], hp[_MAXPITCH], L_end, q[2], strict) == 0)
     return unconverged, worst, L0, finite, in_range
 
 
@@ -407,7 +420,14 @@ class RigidHull:
         return hydrostatics(self.props, self.q[0], self.q[2], eta)
 
     def strip_positions(self, eta: float = 0.0):
-        return strip_positions(self.q, self.props.n_strips, self.hydrostatics(eta).submerged_length)
+        return strip_positions(self.q, self.props.n_strips, self.hydrostatics(eta).submerged_length,
+                               self.props.length)
+
+    def faces(self, eta: float = 0.0) -> int:
+        """``face_flags`` of the hull now (TOP_WET, BOTTOM_DRY bits; 0 in the paper's range): at the
+        last step's end, or before any step in the sea of elevation ``eta`` [m]."""
+        L = self.end_eval[0] if self.end_eval is not None else self.hydrostatics(eta).submerged_length
+        return face_flags(self.props.radius, self.props.length, float(L), float(self.q[2]))
 
     def centre_of_mass(self) -> np.ndarray:
         a = self.props.cm_height

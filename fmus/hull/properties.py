@@ -7,7 +7,18 @@ from dataclasses import dataclass, fields
 from fmus.common.checks import ParameterError
 from fmus.common.parameters import check_declared, param
 
-__all__ = ["HullProperties"]
+__all__ = ["HullProperties", "ADDED_MASS_READINGS", "RETIRED_KEYS"]
+
+ADDED_MASS_READINGS = ("strip", "lumped", "scaled", "none")
+"""The readings of the hull's added mass (``HullProperties.added_mass``)."""
+
+RETIRED_KEYS = {
+    "CA_body": "hull.CA_body was replaced by hull.added_mass (the coefficient is CM - 1; CA_body = 0 is "
+               "added_mass = \"none\")",
+    "inertia_volume_scaling": "hull.inertia_volume_scaling was replaced by hull.added_mass (true is "
+                              "added_mass = \"scaled\", false is \"strip\")",
+}
+"""Keys of earlier versions, each with the one-line hint a scenario that still sets it is refused with."""
 
 
 @dataclass(frozen=True)
@@ -26,12 +37,18 @@ class HullProperties:
         for a hull that displaces more than its column (pontoons)
     water_depth : d, mean water level above the sea floor [m] (500)
     water_density : [kg/m3] (1025); g [m/s2] (9.81)
-    CD, CM : Morison drag and inertia coefficients on the column [-] (1.0, 2.0)
-    CA_body : lateral added-mass coefficient of the submerged column on the hull's own acceleration [-]
-        (default 1: the paper's M-bar; with ``inertia_volume_scaling`` it is scaled by ``volume_factor``
-        as the Morison inertia force is; 0 switches it off: docs/model-decisions.md)
-    inertia_volume_scaling : apply volume_factor to the Morison inertia force too (True, default): the
-        Froude-Krylov and added-mass forces go with the displaced volume that the factor reduces
+    CD, CM : Morison drag and inertia coefficients on the column [-] (1.0, 2.0); the added-mass
+        coefficient on the hull's own acceleration is CA = CM - 1, the same fluid inertia
+    added_mass : how the column's added mass CA rho pi DH^2/4 per length, and its Morison inertia force,
+        enter (docs/model-decisions.md): ``strip`` (default, the paper's reading: the full section,
+        spread along the wet column, normal to the axis), ``lumped`` (the paper's M-bar as written:
+        the wet column's added mass lumped with the hull's mass at its centre of mass), ``scaled``
+        (``strip`` with the added mass and the inertia force times ``volume_factor``: the first
+        rounds' default), ``none`` (no added mass on the hull's acceleration; the inertia force on
+        the full section)
+    stop_on_submergence : stop the run when the waterline reaches the top face or leaves the bottom
+        face (the paper's first two assumptions, the strict model); False (default): the exact wet
+        volume of the cut cylinder carries on through such crossings, and the run records them
     n_strips : Morison strips from the hinge to the free surface (10)
     max_pitch : largest |pitch| accepted [rad] (pi/4)
     max_substep : largest internal time step [s] (0.01: five substeps per default macro step; 0.05 is 2.5 times faster and drifts by 3-5 % over 600 s of a resonant response)
@@ -53,9 +70,11 @@ class HullProperties:
     g: float = param(9.81, "m/s2", "Gravity", 0.0, 30.0, lo_open=True)
     CD: float = param(1.0, "", "Morison drag coefficient of the column", 0.0, 10.0)
     CM: float = param(2.0, "", "Morison inertia coefficient of the column", 0.0, 10.0)
-    CA_body: float = param(1.0, "", "Lateral added-mass coefficient of the submerged column on the hull's own "
-                           "acceleration (times volume_factor with inertia_volume_scaling)", 0.0, 10.0)
-    inertia_volume_scaling: bool = param(True, "", "Apply volume_factor to the Morison inertia force too")
+    added_mass: str = param("strip", "", "How the column's added mass (CM - 1) and Morison inertia enter: strip "
+                            "(the full section along the wet column), lumped (at the centre of mass, the paper's "
+                            "M-bar), scaled (strip times volume_factor), none", kind=str, choices=ADDED_MASS_READINGS)
+    stop_on_submergence: bool = param(False, "", "Stop when the waterline reaches the top face or leaves the "
+                                      "bottom face (else the exact wet volume carries on)")
     n_strips: int = param(10, "", "Morison strips from the hinge to the free surface", 1, 10000, fmi=False)
     max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
                              hi_open=True)
@@ -64,6 +83,9 @@ class HullProperties:
 
     def __post_init__(self):
         check_declared(self)
+        if self.added_mass != "none" and self.CM < 1.0:
+            raise ParameterError("CM", self.CM, f">= 1 with added_mass = {self.added_mass!r} (the added-mass "
+                                 "coefficient CM - 1 must not be negative; added_mass = 'none' takes any CM)")
 
     @classmethod
     def from_mapping(cls, values: dict) -> "HullProperties":
@@ -84,12 +106,21 @@ class HullProperties:
         return math.pi * self.radius**2
 
     @property
+    def added_mass_coefficient(self) -> float:
+        """CA = CM - 1 [-] on the hull's own acceleration; 0 with ``added_mass = "none"``."""
+        return 0.0 if self.added_mass == "none" else self.CM - 1.0
+
+    @property
+    def inertia_scale(self) -> float:
+        """The factor on the added mass and the Morison inertia force: ``volume_factor`` with
+        ``added_mass = "scaled"``, else 1 (the full section)."""
+        return self.volume_factor if self.added_mass == "scaled" else 1.0
+
+    @property
     def added_mass_per_length(self) -> float:
-        """m_a = CA_body rho pi DH^2 / 4 [kg/m] of the submerged column, times the volume factor with
-        ``inertia_volume_scaling`` (the added mass and the Morison inertia force are the same fluid
-        inertia: they scale together)."""
-        scale = self.volume_factor if self.inertia_volume_scaling else 1.0
-        return self.CA_body * self.water_density * self.section_area * scale
+        """m_a = (CM - 1) rho pi DH^2 / 4 [kg/m] of the wet column (times the volume factor with
+        ``added_mass = "scaled"``; 0 with ``"none"``)."""
+        return self.added_mass_coefficient * self.water_density * self.section_area * self.inertia_scale
 
     @property
     def inertia_hinge(self) -> float:

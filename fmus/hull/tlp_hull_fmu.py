@@ -21,7 +21,7 @@ from fmus.common.input_rates import InputHistory
 from fmus.common.parameters import declare_on, declared
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
-from fmus.hull.hydrostatics import check_submergence, waterline_surge
+from fmus.hull.hydrostatics import BOTTOM_DRY, TOP_WET, check_submergence, waterline_surge
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
@@ -107,6 +107,10 @@ class TlpHull(TlpSlave):
                                   "held: the hull's mass plus the column's added mass"),
                                  ("newton_unconverged", "", "Substeps whose Newton iteration ended above its "
                                   "tolerance (accepted below newton_fail_tol), since the start"),
+                                 ("top_wet", "", "1 while the waterline crosses the top face or lies above it "
+                                  "(the hull's top under water), else 0"),
+                                 ("bottom_dry", "", "1 while the waterline crosses the bottom face or lies below it "
+                                  "(the hull's bottom out of the water), else 0"),
                                  ("sea_eta", "m", "Surface elevation at y = 0 now: the hull's own sea with "
                                   "local_waves, else the eta input"),
                                  ("waterline_y", "m", "Horizontal position where the hull's axis crosses the "
@@ -145,7 +149,7 @@ class TlpHull(TlpSlave):
         self.lazy_outputs(self._publish_motion, ["_iface"])
         self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
                                                 "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy", "lateral_mass",
-                                                "newton_unconverged"])
+                                                "newton_unconverged", "top_wet", "bottom_dry"])
         self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y", "waterline_y"])
         self.lazy_outputs(self._publish_sea, ["sea_eta"])
 
@@ -196,6 +200,8 @@ class TlpHull(TlpSlave):
         self.kinetic_energy = m.kinetic_energy()
         self.lateral_mass = float(m.mass_matrix(m.q, L)[1, 1])
         self.newton_unconverged = float(m.newton_unconverged)
+        flags = m.faces(self.eta)
+        self.top_wet, self.bottom_dry = float(bool(flags & TOP_WET)), float(bool(flags & BOTTOM_DRY))
 
     def _publish_strips(self):
         m = self.model
@@ -205,7 +211,7 @@ class TlpHull(TlpSlave):
             return
         L = self._end_evaluation()[0]
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
-                                        for a in strip_positions(m.q, m.props.n_strips, L))
+                                        for a in strip_positions(m.q, m.props.n_strips, L, m.props.length))
 
     def _build(self):
         props = self._props()

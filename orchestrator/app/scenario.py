@@ -20,7 +20,7 @@ from pathlib import Path
 
 from fmus.common.checks import ModelAssumptionError, ParameterError, check_range
 from fmus.common.parameters import declared
-from fmus.hull.properties import HullProperties
+from fmus.hull.properties import RETIRED_KEYS as RETIRED_HULL_KEYS, HullProperties
 from fmus.tendon.properties import SpringProperties, TendonProperties
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence, hydrostatics
@@ -265,6 +265,8 @@ def scenario_from_data(raw: dict, origin: str = "scenario") -> Scenario:
         if not isinstance(values, dict):
             raise ScenarioError(f"{origin}: [{section}] must be a table")
         for k, v in values.items():
+            if section == "hull" and k in RETIRED_HULL_KEYS:
+                raise ScenarioError(f"{origin}: {RETIRED_HULL_KEYS[k]}")
             if k not in d[section]:
                 raise ScenarioError(f"{origin}: unknown key {section}.{schema.key_text(k)}: allowed "
                                     f"{', '.join(d[section])}")

@@ -21,7 +21,8 @@ __all__ = ["static_state", "static_tension", "initialise_system", "explicit_loop
 
 def _hull_parameters(sc) -> dict:
     hp = sc.hull_parameters()
-    hp["inertia_volume_scaling"] = bool(hp["inertia_volume_scaling"])
+    for k in ("stop_on_submergence",):
+        hp[k] = bool(hp[k])
     return hp
 
 

@@ -43,7 +43,7 @@ def record_waves(out):
 
 
 def record_hull(out, case, mass, jcm, mode):
-    p = HullProperties(mass=mass, inertia_cm=jcm, CA_body=0.0)
+    p = HullProperties(mass=mass, inertia_cm=jcm, added_mass="none")
     eq = stable_equilibrium(p, 470.0)
     hull = RigidHull(p, 470.0, 0.0, eq.pitch, hinge=mode)
     wf = sea()
