@@ -29,6 +29,9 @@ from fmus.waves.wave_field import WaveField, make_spectrum
 REF = np.load(Path(__file__).parent / "data" / "numpy_reference.npz")
 H = 0.05
 CASES = {"case1": (453.0, 171.0), "case2": (4.53e6, 1.71e6)}
+# The hull as recorded, before the added mass was on: the column's Morison inertia force times the
+# volume factor (CM 2 x 0.25), no added mass, equal strips
+FIRST_ROUND_CM = 2.0 * 0.25
 
 
 def _rel(a, b):
@@ -41,7 +44,7 @@ def _rel(a, b):
                                        ("case2", "fixed"), ("case2", "free")])
 def test_hull_step_replays_numpy_results(case, mode):
     m, j = CASES[case]
-    p = HullProperties(mass=m, inertia_cm=j, added_mass="none")   # as recorded: before the added mass was on
+    p = HullProperties(mass=m, inertia_cm=j, added_mass="none", strip_rule="midpoint", CM=FIRST_ROUND_CM)
     g = {k[len(f"hull_{case}_{mode}_"):]: REF[k] for k in REF.files if k.startswith(f"hull_{case}_{mode}_")}
     worst = {k: 0.0 for k in ("q1", "qd1", "qdd1", "reaction", "impedance", "cx", "cv")}
     for n in range(len(g["q"])):
@@ -72,7 +75,7 @@ def test_hull_impedance_is_the_derivative_of_the_step(case):
     the end state. What the tangent leaves out (the mass matrix's change with the pitch times the
     acceleration) is below 2e-3 of the largest entry."""
     m, j = CASES[case]
-    p = HullProperties(mass=m, inertia_cm=j, added_mass="none")   # as recorded: before the added mass was on
+    p = HullProperties(mass=m, inertia_cm=j, added_mass="none", strip_rule="midpoint", CM=FIRST_ROUND_CM)
     g = {k[len(f"hull_{case}_prescribed_"):]: REF[k] for k in REF.files if k.startswith(f"hull_{case}_prescribed_")}
     for n in (5, 20, 39):
         def run(end):

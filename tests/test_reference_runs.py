@@ -35,7 +35,7 @@ CASES = {
     "case1_free": ("case1", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
     "case2_free": ("case2", {"forcing": "none", "initial_offset": 2.0, **TIGHT}, {}),
 }
-FIRST_ROUND = {"added_mass": "none"}     # the numpy code's hull: no added mass
+FIRST_ROUND = {"added_mass": "none", "strip_rule": "midpoint"}     # the numpy code's hull: no added mass
 
 
 @pytest.fixture(scope="module")

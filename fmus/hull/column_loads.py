@@ -1,7 +1,13 @@
 """Morison loads on strips of the submerged hull column (paper eq. 51-56), using the hull's own velocity.
 
-The column from the hinge (axial coordinate zeta = 0) to the free surface
-(zeta = L_HS) is cut into n equal strips. On each strip the force per
+The wet column, from the hinge (axial coordinate zeta = 0) to the free
+surface (zeta = L_HS, or the top when it is under water), is cut into n
+strips at the points and weights of an n-point Gauss-Legendre rule
+(``strip_rule``; ``midpoint``, n equal strips, is kept for the recorded
+references): the load integral is smooth along the column (the waves'
+kinematics decay as exp(k z)), so 10 Gauss points are within 1e-4 of the
+converged wave-frequency response where 10 equal strips were 1-3 % low at
+periods of 5-7 s (docs/hull.md). On each strip the force per
 length normal to the axis is Morison's, from the fluid velocity relative
 to the strip's own velocity and the fluid acceleration, both resolved
 normal to the axis (``fmus.common.morison``); the axial (skin friction)
@@ -11,7 +17,9 @@ Y, pitch phi): the force components and the moment about the hinge.
 """
 from __future__ import annotations
 
+import functools
 import math
+
 import numpy as np
 
 from fmus.common.jit import kernel
@@ -19,7 +27,7 @@ from fmus.common.morison import morison_constants as _morison_constants, morison
 from fmus.hull.properties import HullProperties
 from fmus.common.fluid_kinematics import FluidKinematics
 
-__all__ = ["StripKinematics", "strip_stations", "strip_positions", "strip_centres", "column_loads",
+__all__ = ["StripKinematics", "STRIP_RULES", "strip_rule", "strip_stations", "strip_positions", "strip_centres", "column_loads",
            "column_loads_kernel", "morison_constants"]
 
 
@@ -28,46 +36,67 @@ class StripKinematics(FluidKinematics):
     (the same record as the tendon's nodes, with the same optional rates)."""
 
 
-def strip_stations(n: int, submerged_length: float):
-    """Axial coordinates of the strip centres [m] and the strip length [m]."""
-    dz = max(submerged_length, 0.0) / n
-    return (np.arange(n) + 0.5) * dz, dz
+STRIP_RULES = ("gauss", "midpoint")
+
+
+@functools.lru_cache(maxsize=32)
+def strip_rule(n: int, rule: str = "gauss"):
+    """(points, weights) of the strips as fractions of the wet length: Gauss-Legendre on [0, 1], or n
+    equal strips (``midpoint``); the weights sum to 1. Read-only arrays."""
+    if rule == "midpoint":
+        x, w = (np.arange(n) + 0.5) / n, np.full(n, 1.0 / n)
+    elif rule == "gauss":
+        x, w = np.polynomial.legendre.leggauss(n)
+        x, w = 0.5 * (x + 1.0), 0.5 * w
+    else:
+        raise ValueError(f"strip rule {rule!r}: choose one of {', '.join(STRIP_RULES)}")
+    x.flags.writeable = w.flags.writeable = False
+    return x, w
+
+
+def strip_stations(n: int, submerged_length: float, rule: str = "gauss"):
+    """Axial coordinates of the strip points [m] and the strips' lengths (the rule's weights) [m]."""
+    x, w = strip_rule(n, rule)
+    L = max(submerged_length, 0.0)
+    return x * L, w * L
 
 
 @kernel
-def strip_centres(X, Y, phi, submerged_length, sx, sy):
-    """Heights above the sea floor and horizontal positions [m] of the strip centres into sx, sy."""
+def strip_centres(X, Y, phi, submerged_length, sx, sy, xs):
+    """Heights above the sea floor and horizontal positions [m] of the strip points into sx, sy (xs: the
+    points as fractions of the wet length)."""
     n = sx.size
-    dz = max(submerged_length, 0.0) / n
+    L = max(submerged_length, 0.0)
     c, s = math.cos(phi), math.sin(phi)
     for i in range(n):
-        zeta = (i + 0.5) * dz
+        zeta = xs[i] * L
         sx[i] = X + zeta * c
         sy[i] = Y + zeta * s
 
 
-def strip_positions(q, n: int, submerged_length: float, length: float = math.inf):
-    """Heights above the sea floor and horizontal positions [m] of the strip centres on the wet part
+def strip_positions(q, n: int, submerged_length: float, length: float = math.inf, rule: str = "gauss"):
+    """Heights above the sea floor and horizontal positions [m] of the strip points on the wet part
     of the axis, up to ``submerged_length`` L_HS [m] or the hull's ``length`` [m] if the top is under."""
     sx, sy = np.empty(n), np.empty(n)
-    strip_centres(float(q[0]), float(q[1]), float(q[2]), min(float(submerged_length), float(length)), sx, sy)
+    strip_centres(float(q[0]), float(q[1]), float(q[2]), min(float(submerged_length), float(length)), sx, sy,
+                  strip_rule(n, rule)[0])
     return sx, sy
 
 
 @kernel
-def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C, K):
+def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C, K, xs, ws):
     """Morison strips of the column (``column_loads``), compiled, with the tangent.
 
     ``kd`` = CD rho D / 2 [kg/m2], ``ki`` = CM_eff rho pi D^2 / 4 [kg/m]. Writes into ``Q`` (3) the
     generalised forces, into ``C`` (3 x 3) their derivative in (X', Y', phi') and into ``K`` (3 x 3)
     their derivative in (X, Y, phi) (through the pitch and the submerged length L(X, phi); the fluid
     kinematics are given). The strip forces enter Q with the column's normal n_i = (-sin, cos, zeta_i).
+    ``xs``, ``ws``: the strips' points and weights as fractions of the wet length L [m].
     """
     n = u.size
     s = math.sin(phi)
     c = math.cos(phi)
     Lp = L if L > 0.0 else 0.0
-    dz = Lp / n
     on = 1.0 if L > 0.0 else 0.0
     for i in range(3):
         Q[i] = 0.0
@@ -81,8 +110,9 @@ def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C
     dZ_dX = 0.0
     dZ_dphi = 0.0
     for i in range(n):
-        ci = (i + 0.5) / n
-        zeta = (i + 0.5) * dz
+        ci = xs[i]
+        zeta = ci * Lp
+        dz = ws[i] * Lp
         v_body = -s * qdot[0] + c * qdot[1] + zeta * qdot[2]
         un = -s * w[i] + c * u[i]
         an = -s * dw[i] + c * du[i]
@@ -104,7 +134,7 @@ def column_loads_kernel(kd, ki, phi, qdot, L, dL_dX, dL_dphi, u, w, du, dw, Q, C
         dvr_dphi = (-c * w[i] - s * u[i]) - (-c * qdot[0] - s * qdot[1])
         dvr_dL = -ci * qdot[2] * on
         dF_dphi_L = (2.0 * kd * avr * dvr_dphi + ki * (-c * dw[i] - s * du[i])) * dz
-        dF_dL = 2.0 * kd * avr * dvr_dL * dz + f * on / n
+        dF_dL = 2.0 * kd * avr * dvr_dL * dz + f * on * ws[i]
         dF_dX = dF_dL * dL_dX
         dF_dphi = dF_dphi_L + dF_dL * dL_dphi
         dS_dX += dF_dX
@@ -143,6 +173,7 @@ def column_loads(p: HullProperties, q, qdot, submerged_length: float, kin: Strip
     kd, ki = morison_constants(p)
     Q, C, K = np.empty(3), np.empty((3, 3)), np.empty((3, 3))
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    xs, ws = strip_rule(np.size(kin.u), p.strip_rule)
     column_loads_kernel(kd, ki, float(q[2]), f(qdot), min(float(submerged_length), p.length), 0.0, 0.0,
-                        f(kin.u), f(kin.w), f(kin.du), f(kin.dw), Q, C, K)
+                        f(kin.u), f(kin.w), f(kin.du), f(kin.dw), Q, C, K, xs, ws)
     return Q, C

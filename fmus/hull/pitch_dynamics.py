@@ -71,7 +71,7 @@ from fmus.hull.hinge_modes import (FIXED, FREE, HINGE_MODES, MIXED, PRESCRIBED, 
                                    mixed_impulse, mixed_start, mixed_update, pitch_update, prescribed_path,
                                    prescribed_reaction, prescribed_sensitivities, prescribed_start)
 from fmus.hull.column_loads import (StripKinematics, column_loads_kernel, morison_constants, strip_centres,
-                                   strip_positions)
+                                   strip_positions, strip_rule)
 from fmus.hull.hydrostatics import (buoyancy, check_submergence_length, face_flags, hydrostatics, submergence_code,
                                     wet_length)
 from fmus.hull.properties import HullProperties
@@ -83,15 +83,17 @@ __all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "k
 
 # layout of the parameter vector the kernels take (kernel_parameters)
 _M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH, _LUMPED, _STRICT = range(16)
+_RULE = 16      # then the strips' points and weights (n_strips each), as fractions of the wet length
 
 
 def kernel_parameters(p: HullProperties) -> np.ndarray:
     """The hull's properties as the float vector the compiled kernels take."""
     kd, ki = morison_constants(p)
-    return np.array([p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
+    xs, ws = strip_rule(p.n_strips, p.strip_rule)
+    return np.concatenate([[p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
                      p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
                      kd, ki, p.added_mass_per_length, p.hht_alpha, p.length, p.max_pitch,
-                     1.0 if p.added_mass == "lumped" else 0.0, 1.0 if p.stop_on_submergence else 0.0])
+                     1.0 if p.added_mass == "lumped" else 0.0, 1.0 if p.stop_on_submergence else 0.0], xs, ws])
 
 
 class SeaAtHull:
@@ -127,7 +129,9 @@ def hull_forces(hp, q, qd, eta, u, w, du, dw, Q, Qf, C, K, Kf):
         hp[_DEPTH], eta, hp[_RGFA], hp[_RAD], hp[_LENGTH], q[0], q[2])
     # the strips cover the wet part of the axis: all of it once the top is under
     Lw, dLw = wet_length(hp[_LENGTH], L)
-    column_loads_kernel(hp[_KD], hp[_KI], q[2], qd, Lw, dL_dX * dLw, dL_dphi * dLw, u, w, du, dw, Qf, C, Kf)
+    n = u.size
+    column_loads_kernel(hp[_KD], hp[_KI], q[2], qd, Lw, dL_dX * dLw, dL_dphi * dLw, u, w, du, dw, Qf, C, Kf,
+                        hp[_RULE:_RULE + n], hp[_RULE + n:_RULE + 2 * n])
     M, a, g = hp[_M], hp[_A], hp[_G]
     # the centripetal terms of the inertia: the hull's mass, and a lumped added mass at its centre
     Mi = M + (hp[_MA] * Lw if hp[_LUMPED] > 0.0 else 0.0)
@@ -347,7 +351,7 @@ def hull_step(mode, hp, q0, qd0, dt_macro, n_sub, f, eta0, eta_rate, u, w, du, d
         for j in range(2):
             sq_out[i, j] = sq[i, j]
             sp_out[i, j] = sp[i, j]
-    strip_centres(q[0], q[1], q[2], wet_length(hp[_LENGTH], L_end)[0], strip_x, strip_y)
+    strip_centres(q[0], q[1], q[2], wet_length(hp[_LENGTH], L_end)[0], strip_x, strip_y, hp[_RULE:_RULE + n])
     finite = True
     for i in range(3):
         if not (math.isfinite(q[i]) and math.isfinite(qd[i])):
@@ -421,7 +425,7 @@ class RigidHull:
 
     def strip_positions(self, eta: float = 0.0):
         return strip_positions(self.q, self.props.n_strips, self.hydrostatics(eta).submerged_length,
-                               self.props.length)
+                               self.props.length, self.props.strip_rule)
 
     def faces(self, eta: float = 0.0) -> int:
         """``face_flags`` of the hull now (TOP_WET, BOTTOM_DRY bits; 0 in the paper's range): at the

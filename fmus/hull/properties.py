@@ -50,6 +50,9 @@ class HullProperties:
         face (the paper's first two assumptions, the strict model); False (default): the exact wet
         volume of the cut cylinder carries on through such crossings, and the run records them
     n_strips : Morison strips from the hinge to the free surface (10)
+    strip_rule : ``gauss`` (default: the strips at the points of a Gauss-Legendre rule along the wet
+        column, each weighted by its weight) or ``midpoint`` (equal strips, the first rounds' rule, kept
+        for the recorded references)
     max_pitch : largest |pitch| accepted [rad] (pi/4)
     max_substep : largest internal time step [s] (0.01: five substeps per default macro step; 0.05 is 2.5 times faster and drifts by 3-5 % over 600 s of a resonant response)
     hht_alpha : HHT-alpha parameter of the integrator, in [-1/3, 0] (-0.05)
@@ -76,6 +79,9 @@ class HullProperties:
     stop_on_submergence: bool = param(False, "", "Stop when the waterline reaches the top face or leaves the "
                                       "bottom face (else the exact wet volume carries on)")
     n_strips: int = param(10, "", "Morison strips from the hinge to the free surface", 1, 10000, fmi=False)
+    strip_rule: str = param("gauss", "", "Where the strips lie: gauss (Gauss-Legendre points and weights) or "
+                            "midpoint (equal strips, as the first rounds' recorded references)", kind=str,
+                            choices=("gauss", "midpoint"))
     max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
                              hi_open=True)
     max_substep: float = param(0.01, "s", "Largest internal time step", 1e-6, 1.0)

@@ -211,7 +211,8 @@ class TlpHull(TlpSlave):
             return
         L = self._end_evaluation()[0]
         self._strip_x, self._strip_y = (np.asarray(a, dtype=float)
-                                        for a in strip_positions(m.q, m.props.n_strips, L, m.props.length))
+                                        for a in strip_positions(m.q, m.props.n_strips, L, m.props.length,
+                                                                 m.props.strip_rule))
 
     def _build(self):
         props = self._props()

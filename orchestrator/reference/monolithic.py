@@ -101,7 +101,7 @@ class MonolithicTLP:
         # the elevation at the hull's waterline, as the hull FMU takes it
         eta = float(self.waves.elevation(waterline_surge(self.hull.props.water_depth, q[0], q[1], q[2]), t))
         hs = hydrostatics(self.hull.props, q[0], q[2], eta)
-        sx, sy = strip_positions(q, ns, hs.submerged_length, self.hull.props.length)
+        sx, sy = strip_positions(q, ns, hs.submerged_length, self.hull.props.length, self.hull.props.strip_rule)
         if self.displaced:
             self.beam.v = v
             nx, ny = self.beam.node_heights(), v
