@@ -71,11 +71,12 @@ def fmu_dir(built_fmus):
 
 
 def test_master_halves_a_step_that_does_not_converge(fmu_dir):
-    """One corrector cannot reach a 1e-9 relative force residual on Case 1's light hull (no added mass)
+    """One corrector cannot reach a 1e-9 relative force residual on Case 1's light hull (no added mass,
+    the first rounds' inertia force: CM 2 times the volume factor)
     at 0.05 s, but the halved steps (a smaller step: a smaller predictor error) can: the run completes,
     and the diagnostics count the retries and the smallest step."""
     sc = load_scenario("case1").with_overrides(
-        {"hull": {"added_mass": "none"},
+        {"hull": {"added_mass": "none", "CM": 0.5},
          "run": {"duration": 2.0, "coupling_iterations": 1, "coupling_rel_tol": 1e-9, "coupling_max_halvings": 6}})
     res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), None, progress=False).run()
     assert res.status == "completed", res.message

@@ -91,14 +91,26 @@ def test_state_saved_stepped_restored_stepped_is_identical(built_fmus, build_con
 
 
 def test_broken_assumption_discards_with_message(built_fmus):
+    """With ``stop_on_submergence`` a 25 m crest (20 m freeboard) stops the step with the time and the
+    face; by default the hull goes on, its top_wet output on, and the buoyancy capped at the whole
+    (scaled) volume."""
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(0.0, dict(hinge_mode="fixed"))
+        s.initialize(0.0, dict(hinge_mode="fixed", stop_on_submergence=True))
         s.do_step(0.0, 0.05)
-        s.set(dict(eta=25.0))  # a 25 m crest floods the hull top (20 m freeboard)
+        s.set(dict(eta=25.0))
         with pytest.raises(FmuError) as err:
             s.do_step(0.05, 0.05)
         assert err.value.status == "DISCARD"
         assert "hull top under water" in str(err.value) and "t = 0.05 s" in str(err.value)
+    with Slave(built_fmus["hull"], "hull") as s:
+        s.initialize(0.0, dict(hinge_mode="fixed"))
+        s.do_step(0.0, 0.05)
+        assert s.get(["top_wet", "bottom_dry"]) == {"top_wet": 0.0, "bottom_dry": 0.0}
+        s.set(dict(eta=25.0))
+        s.do_step(0.05, 0.05)
+        out = s.get(["top_wet", "buoyancy"])
+        assert out["top_wet"] == 1.0
+        assert out["buoyancy"] == pytest.approx(1025 * 9.81 * 0.25 * math.pi * 15.0**2 * 50.0, rel=1e-12)
 
 
 @pytest.mark.parametrize("params,name", [(dict(volume_factor=-1.0), "volume_factor"),

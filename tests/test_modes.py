@@ -42,7 +42,7 @@ def _free_vibration_peaks(sc, T, dt=0.05):
     return ps, pp
 
 
-@pytest.mark.parametrize("case,T", [("case1", 100.0), ("case2", 400.0)])
+@pytest.mark.parametrize("case,T", [("case1", 400.0), ("case2", 400.0)])
 def test_modes_agree_with_free_vibration_psd_peaks_of_the_monolithic_reference(case, T):
     sc = load_scenario(case).with_overrides({"run": {"forcing": "none", "initial_offset": 1.0}})
     res = natural_modes(sc)
@@ -134,3 +134,15 @@ def test_spring_cosimulation_of_case2_converges_and_rings_at_its_modes(built_fmu
         f = modes.dominant(kind).frequency_hz
         near = min(peak_frequencies(p, f_min=2.5 * p.df), key=lambda x: abs(x - f))
         assert abs(near - f) <= p.df, (col, near, f)
+
+
+def test_case2_pitch_mode_under_each_reading():
+    """The Case 2 hull-pitch mode under each reading of the added mass: the paper's two readings (the
+    default ``strip``, and ``lumped``) within 0.055-0.07 Hz, the paper's "about 0.06 Hz"; the volume-
+    scaled added mass and none well above it (docs/model-decisions.md). Every reading finds the mode."""
+    base = load_scenario("case2")
+    f = {r: natural_modes(base.with_overrides({"hull": {"added_mass": r}})).dominant("pitch").frequency_hz
+         for r in ("strip", "lumped", "scaled", "none")}
+    assert natural_modes(base).dominant("pitch").frequency_hz == f["strip"]
+    assert 0.055 <= f["lumped"] < f["strip"] <= 0.07
+    assert 0.09 < f["scaled"] < f["none"]

@@ -208,10 +208,13 @@ def test_swapping_tendon_models_changes_only_the_tendon(fmu_dir, tmp_path):
 
 
 def test_failed_run_keeps_its_rows_and_says_where(fmu_dir, tmp_path):
-    sc = load_scenario("case2").with_overrides({"waves": {"Hs": 15.0, "ramp_time": 5.0}, "run": {"duration": 300.0}})
+    """The strict hull (``stop_on_submergence``) floods at Hs 15 m: the run stops naming the face and the
+    time, and keeps its rows and run.json."""
+    sc = load_scenario("case2").with_overrides({"waves": {"Hs": 15.0, "ramp_time": 5.0}, "run": {"duration": 300.0},
+                                                "hull": {"stop_on_submergence": True}})
     res = run_scenario(sc, tmp_path / "fail", fmu_dir=fmu_dir, progress=False)
     assert res.status == "failed"
-    assert "run stopped at t = " in res.message and "hull" in res.message
+    assert "run stopped at t = " in res.message and "hull top under water" in res.message
     d = read(tmp_path / "fail")
     assert d["time_s"][-1] <= res.end_time + 1e-9 and d["time_s"][-1] > 1.0
     doc = json.loads((tmp_path / "fail" / "run.json").read_text())

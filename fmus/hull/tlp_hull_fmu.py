@@ -45,7 +45,11 @@ class TlpHull(TlpSlave):
         C = Fmi2Causality
         self.declare_input_hold()
         self.declare_timing()
-        declare_on(self, declared(HullProperties, fmi_only=True))
+        declare_on(self, [p for p in declared(HullProperties, fmi_only=True) if p.name != "added_mass"])
+        # an Integer, which every importer can set (fmpy's SSP runner sets no String)
+        self.parameter("added_mass", 0, "", "How the column's added mass (CM - 1) and Morison inertia enter: 0 strip "
+                       "(the full section along the wet column, the default), 1 lumped (at the centre of mass, the "
+                       "paper's M-bar), 2 scaled (strip times volume_factor), 3 none; allowed [0, 3]", int, lo=0, hi=3)
         self.parameter("initial_hinge_height", 470.0, "m", "Initial hinge height above the sea floor")
         self.parameter("initial_surge", 0.0, "m", "Initial hinge surge")
         self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
@@ -149,7 +153,8 @@ class TlpHull(TlpSlave):
         self.lazy_outputs(self._publish_motion, ["_iface"])
         self.lazy_outputs(self._publish_loads, ["cm_x", "cm_y", "buoyancy", "submerged_length", "tension_demand",
                                                 "fluid_fx", "fluid_fy", "fluid_moment", "kinetic_energy", "lateral_mass",
-                                                "newton_unconverged", "top_wet", "bottom_dry"])
+                                                "newton_unconverged"])
+        self.lazy_outputs(self._publish_faces, ["top_wet", "bottom_dry"])
         self.lazy_outputs(self._publish_strips, ["_strip_x", "_strip_y", "waterline_y"])
         self.lazy_outputs(self._publish_sea, ["sea_eta"])
 
@@ -200,7 +205,9 @@ class TlpHull(TlpSlave):
         self.kinetic_energy = m.kinetic_energy()
         self.lateral_mass = float(m.mass_matrix(m.q, L)[1, 1])
         self.newton_unconverged = float(m.newton_unconverged)
-        flags = m.faces(self.eta)
+
+    def _publish_faces(self):
+        flags = self.model.faces(self.eta)
         self.top_wet, self.bottom_dry = float(bool(flags & TOP_WET)), float(bool(flags & BOTTOM_DRY))
 
     def _publish_strips(self):

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from orchestrator.app.runner import RESULT_FILES, OutDirError, default_out_dir, run_scenario
 from orchestrator.app.scenario import Scenario, load_scenario, scenario_from_data
+from orchestrator.engine.observers import face_crossing_warnings
 
 __all__ = ["scenario", "run", "run_many", "open_results", "Results", "check_out_dir"]
 
@@ -199,8 +200,9 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
         if figure and len(results.timeseries) >= 2:
             results.plot()
         results.warnings.extend(slack_warnings(results.timeseries))
-        for w in results.warnings:
-            (log or (lambda *_: None))(f"warning: {w}")
+    results.warnings.extend(face_crossing_warnings(res.extra.get("face_crossings")))
+    for w in results.warnings:
+        (log or (lambda *_: None))(f"warning: {w}")
     return results
 
 

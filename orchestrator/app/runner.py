@@ -9,7 +9,7 @@ from fmus.common.checks import ModelAssumptionError
 from orchestrator.app import build as _build
 from orchestrator.app.results import write_run_json
 from orchestrator.engine.cosimulation import CoSimulation
-from orchestrator.engine.observers import ProgressObserver, TimeSeriesObserver
+from orchestrator.engine.observers import FaceCrossingObserver, ProgressObserver, TimeSeriesObserver
 from orchestrator.engine.outputs import columns
 from orchestrator.engine.run_loop import RunResult, end_status, run_loop
 from orchestrator.engine.system import fmu_paths
@@ -137,7 +137,8 @@ def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | 
     system = MonolithicSystem(model, tendon["probe_height"])
     n = int(round(r["duration"] / model.dt))
     cols = columns(tendon["probe_height"])
-    obs = [ProgressObserver(f"{sc.name} monolithic", n * model.dt, enabled=progress)]
+    faces = FaceCrossingObserver()
+    obs = [ProgressObserver(f"{sc.name} monolithic", n * model.dt, enabled=progress), faces]
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         obs.insert(0, TimeSeriesObserver(out_dir / "timeseries.csv", cols,
@@ -145,7 +146,7 @@ def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | 
     end = run_loop(system, n, model.dt, obs, stop_on=(ModelAssumptionError,))
     status, message = end_status(end)
     return RunResult(status, out_dir, end.time, time.perf_counter() - t0, message, system.diag, {}, cols,
-                     {"solver": "monolithic"})
+                     {"solver": "monolithic", "face_crossings": faces.record()})
 
 
 def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress: bool = True,

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from fmus.common.checks import ModelAssumptionError, ParameterError, check_range
 from fmus.common.parameters import declared
-from fmus.hull.properties import RETIRED_KEYS as RETIRED_HULL_KEYS, HullProperties
+from fmus.hull.properties import RETIRED_KEYS as RETIRED_HULL_KEYS, HullProperties, added_mass_code
 from fmus.tendon.properties import SpringProperties, TendonProperties
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence, hydrostatics
@@ -127,7 +127,10 @@ class Scenario:
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=float).encode()).hexdigest()
 
     def hull_parameters(self) -> dict:
-        return {k: self.data["hull"][k] for k in _HULL_KEYS}
+        """The hull FMU's parameters: the scenario's [hull], the added-mass reading as its Integer code."""
+        out = {k: self.data["hull"][k] for k in _HULL_KEYS}
+        out["added_mass"] = added_mass_code(out["added_mass"])
+        return out
 
     def tendon_parameters(self) -> dict:
         t = self.data["tendon"]

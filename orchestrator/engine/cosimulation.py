@@ -30,7 +30,8 @@ from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
 from orchestrator.engine.coupling import (JACOBI, JACOBI_SCHEMES, choose_pairing, choose_scheme, make_algorithm,
                                           scheme_class)
 from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, static_state
-from orchestrator.engine.observers import ProgressObserver, TendonShapeObserver, TimeSeriesObserver
+from orchestrator.engine.observers import (FaceCrossingObserver, ProgressObserver, TendonShapeObserver,
+                                           TimeSeriesObserver)
 from orchestrator.engine.outputs import Sample, columns
 from orchestrator.engine.run_loop import Interrupted, LoopEnd, RunResult, end_status, run_loop, stop_requests
 from orchestrator.engine.slave import FmuError, Slave
@@ -38,7 +39,7 @@ from orchestrator.engine.system import InterfaceError, check_interfaces, connect
 
 __all__ = ["CoSimulation", "RunResult", "InterfaceError", "CouplingError", "FmuSystem"]
 
-_HULL_EXTRA = ["hinge_x", "hinge_y", "pitch", "cm_y"]
+_HULL_EXTRA = ["hinge_x", "hinge_y", "pitch", "cm_y", "top_wet", "bottom_dry"]
 _TENDON_EXTRA = ["probe_y", "setdown"]
 
 
@@ -149,6 +150,7 @@ class CoupledSystem:
         self.step_waves = not fmus.local["hull"]
         self.eta_port = hull.port(["sea_eta"]) if fmus.local["hull"] else fmus.slaves["waves"].port(["eta"])
         self.first = (hull.get(_HULL_EXTRA), tendon.get(_TENDON_EXTRA))
+        self.face_port = hull.port(["top_wet", "bottom_dry"])
         self.rep = None
         self.diag = {"residual_unit": "", "max_coupling_residual": 0.0, "rms_coupling_residual": 0.0,
                      "max_gap_m": 0.0, "energy_residual_sum_J": 0.0, "energy_residual_abs_sum_J": 0.0,
@@ -219,13 +221,18 @@ class CoupledSystem:
             hx, tx = self.first
             lam = self.fmus.lam0
             return Sample(hx["hinge_x"], hx["hinge_y"], hx["pitch"], hx["cm_y"], lam[0], lam[1], 0.0,
-                          tx["probe_y"], tx["setdown"])
+                          tx["probe_y"], tx["setdown"], top_wet=hx["top_wet"], bottom_dry=hx["bottom_dry"])
         hx = self.hull_body.read_extra()
         tx = self.tendon_body.read_extra()
         return Sample(hx["hinge_x"], hx["hinge_y"], hx["pitch"], hx["cm_y"], rep.force[0], rep.force[1],
                       self.eta_port.read()[0], tx["probe_y"], tx["setdown"],
                       joint_residual=0.0 if self.motion else rep.residual,
-                      force_residual=rep.residual if self.motion else 0.0, energy_residual=rep.energy_residual)
+                      force_residual=rep.residual if self.motion else 0.0, energy_residual=rep.energy_residual,
+                      top_wet=hx["top_wet"], bottom_dry=hx["bottom_dry"])
+
+    def faces(self):
+        """(top wet, bottom dry) of the hull now, as booleans."""
+        return tuple(v > 0.5 for v in self.face_port.read())
 
     def shape(self):
         return self.fmus.tendon_shape()
@@ -249,7 +256,8 @@ class JacobiSystem:
         s = fmus.slaves
         self.exchange = scheme_class(fmus.scheme)(fmus.links, [(n, s[n]) for n in ("waves", "hull", "tendon")],
                                                   timing)
-        self.hull_out = s["hull"].vrs(["hinge_x", "hinge_y", "pitch", "cm_y", "reaction_fx", "reaction_fy"])
+        self.hull_out = s["hull"].vrs(["hinge_x", "hinge_y", "pitch", "cm_y", "reaction_fx", "reaction_fy", "top_wet",
+                                       "bottom_dry"])
         self.ten_out = s["tendon"].vrs(["probe_y", "setdown"])
         self.eta_vr = s["waves"].vrs(["eta"])
         self.diag = {"coupling_scheme": fmus.scheme, "macro_steps": 0, "wave_evaluation": "fmu"}
@@ -262,9 +270,14 @@ class JacobiSystem:
 
     def sample(self) -> Sample:
         s = self.fmus.slaves
-        hx, hy, ph, cy, fx, fy = s["hull"].get_real(self.hull_out)
+        hx, hy, ph, cy, fx, fy, top, bottom = s["hull"].get_real(self.hull_out)
         py, sd = s["tendon"].get_real(self.ten_out)
-        return Sample(hx, hy, ph, cy, fx, fy, s["waves"].get_real(self.eta_vr)[0], py, sd)
+        return Sample(hx, hy, ph, cy, fx, fy, s["waves"].get_real(self.eta_vr)[0], py, sd, top_wet=top,
+                      bottom_dry=bottom)
+
+    def faces(self):
+        """(top wet, bottom dry) of the hull now, as booleans."""
+        return tuple(v > 0.5 for v in self.fmus.slaves["hull"].get_real(self.hull_out[-2:]))
 
     def shape(self):
         return self.fmus.tendon_shape()
@@ -293,7 +306,8 @@ class CoSimulation:
 
     def _observers(self, system, H: float) -> list:
         run, tendon = self.sc["run"], self.sc["tendon"]
-        obs = [ProgressObserver(self.label, int(round(run["duration"] / H)) * H, self.progress_enabled)]
+        obs = [ProgressObserver(self.label, int(round(run["duration"] / H)) * H, self.progress_enabled),
+               self.faces]
         if self.out_dir is None:
             return obs
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -324,6 +338,7 @@ class CoSimulation:
                 return RunResult(status, self.out_dir, 0.0, time.perf_counter() - t_wall0, message, {}, {}, cols,
                                  {**extra, "setup_failed": True})
             system, end, diag = None, LoopEnd(0.0, None), {}
+            self.faces = FaceCrossingObserver()
             try:
                 whole = getattr(scheme_class(fmus.scheme), "whole_system", False)
                 system = (JacobiSystem if whole else CoupledSystem)(fmus, timing)
@@ -340,5 +355,6 @@ class CoSimulation:
                 timing.update(fmus.physics_times())
                 fmus.close()
         status, message = end_status(end)
+        extra["face_crossings"] = self.faces.record()
         return RunResult(status, self.out_dir, end.time, time.perf_counter() - t_wall0, message, diag, timing,
                          cols, extra)

@@ -14,7 +14,11 @@ from pathlib import Path
 from orchestrator.engine.outputs import output_row
 from orchestrator.engine.run_loop import Observer
 
-__all__ = ["CsvRecorder", "Progress", "TimeSeriesObserver", "ProgressObserver", "TendonShapeObserver"]
+__all__ = ["CsvRecorder", "Progress", "TimeSeriesObserver", "ProgressObserver", "TendonShapeObserver",
+           "FaceCrossingObserver", "FACE_EVENTS", "face_crossing_warnings"]
+
+FACE_EVENTS = {"top_wet": "hull top under water", "bottom_dry": "hull bottom out of the water"}
+"""The hull's face crossings a run records (``system.faces()``), with their words in messages."""
 
 
 class CsvRecorder:
@@ -138,3 +142,54 @@ class TendonShapeObserver(_PeriodicRecorder):
         x, y = system.shape()
         for i, (nx, ny) in enumerate(zip(x, y), start=1):
             self.rec.write({"time_s": t, "node": i, "height_m": nx, "lateral_m": ny})
+
+
+class FaceCrossingObserver(Observer):
+    """The intervals during which the hull's top face is under water, or its bottom face out of it,
+    at the resolution of the macro step: ``system.faces()`` gives (top wet, bottom dry) after each step.
+    ``record()`` is what ``run.json`` keeps of them."""
+
+    def __init__(self):
+        self.intervals = {k: [] for k in FACE_EVENTS}
+        self._open = {}
+
+    def _update(self, system, t):
+        for name, on in zip(FACE_EVENTS, system.faces()):
+            if on and name not in self._open:
+                self._open[name] = t
+            elif not on and name in self._open:
+                self.intervals[name].append((self._open.pop(name), t))
+
+    def started(self, system, t):
+        self._update(system, t)
+
+    def step_complete(self, system, n, t):
+        self._update(system, t)
+
+    def finished(self, system, t):
+        for name, t0 in self._open.items():
+            self.intervals[name].append((t0, t))
+        self._open = {}
+
+    def record(self) -> dict:
+        """{event: {count, total_s, first_s, intervals_s}} [s]: each interval from the first step's end
+        at which the face was across the surface to the first at which it no longer was (or the run's
+        end)."""
+        out = {}
+        for name, iv in self.intervals.items():
+            out[name] = {"count": len(iv), "total_s": float(sum(b - a for a, b in iv)),
+                         "first_s": float(iv[0][0]) if iv else None,
+                         "intervals_s": [[float(a), float(b)] for a, b in iv]}
+        return out
+
+
+def face_crossing_warnings(record: dict) -> list[str]:
+    """One sentence per face that crossed the surface: "hull top under water 12 times, 41 s in all,
+    first at 38.9 s"."""
+    out = []
+    for name, r in (record or {}).items():
+        if r and r.get("count"):
+            n = r["count"]
+            out.append(f"{FACE_EVENTS[name]} {n} time{'s' if n != 1 else ''}, {r['total_s']:.4g} s in all, "
+                       f"first at {r['first_s']:g} s")
+    return out

@@ -28,6 +28,8 @@ COLUMN_DOC = (
     ("joint_residual_m_s", "force/force schemes: the joint residual |g| of the step [m/s]"),
     ("force_residual_N", "motion/force schemes: the force residual |R - lam| of the step [N]"),
     ("energy_residual_J", "power the coupling put into the joint over the step, times the step [J]"),
+    ("hull_top_wet", "1 while the waterline crosses the hull's top face or lies above it, else 0 [-]"),
+    ("hull_bottom_dry", "1 while the waterline crosses the hull's bottom face or lies below it, else 0 [-]"),
 )
 
 
@@ -55,6 +57,8 @@ class Sample:
     joint_residual: float = 0.0
     force_residual: float = 0.0
     energy_residual: float = 0.0
+    top_wet: float = 0.0      # 1 while the hull's top face is (partly) under water, else 0
+    bottom_dry: float = 0.0   # 1 while the hull's bottom face is (partly) out of the water, else 0
 
 
 def output_row(t: float, s: Sample, tendon_length: float, probe: str) -> dict:
@@ -63,4 +67,4 @@ def output_row(t: float, s: Sample, tendon_length: float, probe: str) -> dict:
             "hull_pitch_rad": s.pitch, "top_tension_N": s.top_fx, "eta_m": s.eta, probe: s.probe_y,
             "hinge_fy_N": s.top_fy, "hull_cm_surge_m": s.cm_y, "setdown_m": s.setdown,
             "joint_residual_m_s": s.joint_residual, "force_residual_N": s.force_residual,
-            "energy_residual_J": s.energy_residual}
+            "energy_residual_J": s.energy_residual, "hull_top_wet": s.top_wet, "hull_bottom_dry": s.bottom_dry}

@@ -28,7 +28,7 @@ from fmus.common.checks import ModelAssumptionError
 from fmus.common.time_integration import hht_coefficients, newmark_predictor
 from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
-from fmus.hull.hydrostatics import check_submergence, hydrostatics, waterline_surge
+from fmus.hull.hydrostatics import BOTTOM_DRY, TOP_WET, check_submergence, face_flags, hydrostatics, waterline_surge
 from fmus.hull.pitch_dynamics import RigidHull
 from fmus.hull.properties import HullProperties
 from fmus.tendon.beam import BeamTendon
@@ -246,16 +246,25 @@ class MonolithicTLP:
         return acc
 
     # ------------------------------------------------------------------ outputs
+    def faces(self) -> tuple[bool, bool]:
+        """(top wet, bottom dry) of the hull now, in the elevation at its waterline."""
+        q, _ = self.hull_coordinates(self.v, self.phi)
+        eta = self._sea_now[2] if self._sea_now is not None else 0.0
+        p = self.hull.props
+        flags = face_flags(p.radius, p.length, hydrostatics(p, q[0], q[2], eta).submerged_length, float(q[2]))
+        return bool(flags & TOP_WET), bool(flags & BOTTOM_DRY)
+
     def sample(self, probe_height: float = 282.0) -> Sample:
         """The state now, as the run loop's observers take it (SI units)."""
         q, _ = self.hull_coordinates(self.v, self.phi)
         self.beam.v = self.v
         surge, pitch = float(q[1]), float(q[2])
+        top, bottom = self.faces()
         return Sample(hinge_x=float(q[0]), hinge_y=surge, pitch=pitch,
                       cm_y=surge + self.hull.props.cm_height * math.sin(pitch),
                       top_fx=float(self.top_force[0]), top_fy=float(self.top_force[1]),
                       eta=float(getattr(self, "eta", 0.0)), probe_y=self.beam.displacement_at(probe_height),
-                      setdown=-float(q[0] - self.l))
+                      setdown=-float(q[0] - self.l), top_wet=float(top), bottom_dry=float(bottom))
 
     @classmethod
     def from_scenario(cls, sc, dt: float | None = None, alpha: float = 0.0) -> "MonolithicTLP":
@@ -284,3 +293,6 @@ class MonolithicSystem:
 
     def sample(self) -> Sample:
         return self.model.sample(self.probe_height)
+
+    def faces(self):
+        return self.model.faces()
