@@ -303,7 +303,7 @@ def test_prescribed_hinge_impedance_matches_finite_differences(max_substep, rtol
 
 @pytest.mark.parametrize("kwargs,where", [(dict(hinge_height=420.0), "hull top"),
                                           (dict(hinge_height=499.0, pitch=0.2), "hull bottom"),
-                                          (dict(pitch=0.9), "max_pitch")])
+                                          (dict(pitch=1.45), "max_pitch")])
 def test_model_range_is_checked_with_time_and_values(kwargs, where):
     """The strict model (``stop_on_submergence``) stops at a face crossing the surface, with the time and
     the face; by default only the pitch limit stops, and the faces are reported by ``faces``."""

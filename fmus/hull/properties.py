@@ -65,7 +65,8 @@ class HullProperties:
     strip_rule : ``gauss`` (default: the strips at the points of a Gauss-Legendre rule along the wet
         column, each weighted by its weight) or ``midpoint`` (equal strips, the first rounds' rule, kept
         for the recorded references)
-    max_pitch : largest |pitch| accepted [rad] (pi/4)
+    max_pitch : largest |pitch| accepted [rad] (1.4, 80 degrees: the cut cylinder's geometry is exact below
+        90 degrees; the paper's Case 2 at Hs 9 m swings to 1.27 rad; a run past 45 degrees is warned about)
     max_substep : largest internal time step [s] (0.01: five substeps per default macro step; 0.05 is 2.5 times faster and drifts by 3-5 % over 600 s of a resonant response)
     hht_alpha : HHT-alpha parameter of the integrator, in [-1/3, 0] (-0.05)
     """
@@ -94,7 +95,7 @@ class HullProperties:
     strip_rule: str = param("gauss", "", "Where the strips lie: gauss (Gauss-Legendre points and weights) or "
                             "midpoint (equal strips, as the first rounds' recorded references)", kind=str,
                             choices=("gauss", "midpoint"))
-    max_pitch: float = param(math.pi / 4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
+    max_pitch: float = param(1.4, "rad", "Largest |pitch| accepted", 0.0, math.pi / 2, lo_open=True,
                              hi_open=True)
     max_substep: float = param(0.01, "s", "Largest internal time step", 1e-6, 1.0)
     hht_alpha: float = param(-0.05, "", "HHT-alpha of the integrator, in [-1/3, 0]", -1.0 / 3.0, 0.0)

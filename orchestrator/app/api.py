@@ -200,7 +200,10 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
         if figure and len(results.timeseries) >= 2:
             results.plot()
         results.warnings.extend(slack_warnings(results.timeseries))
+        results.warnings.extend(pitch_warnings(results.timeseries))
     results.warnings.extend(face_crossing_warnings(res.extra.get("face_crossings")))
+    if res.status == "failed" and "tendon slack" in res.message:
+        results.warnings.append(slack_explanation(sc))
     for w in results.warnings:
         (log or (lambda *_: None))(f"warning: {w}")
     return results
@@ -222,6 +225,40 @@ def slack_warnings(ts) -> list[str]:
         return [f"the top tension came down to {low:.4g} N at t = {float(T.idxmin()):g} s, "
                 f"{100 * low / static:.1f} % of its initial {static:.4g} N: near slack"]
     return []
+
+
+PITCH_WARNING_RAD = math.pi / 4
+"""A run whose hull pitched beyond this is warned about: far outside the paper's small-angle assumption
+(the model's geometry stays exact up to ``hull.max_pitch``)."""
+
+
+def pitch_warnings(ts) -> list[str]:
+    """The warning for a hull that pitched beyond ``PITCH_WARNING_RAD``, or none."""
+    if "hull_pitch_rad" not in ts or len(ts) < 2:
+        return []
+    p = ts["hull_pitch_rad"].abs()
+    top = float(p.max())
+    if top > PITCH_WARNING_RAD:
+        return [f"the hull pitched to {top:.3g} rad ({math.degrees(top):.0f} deg) at t = {float(p.idxmax()):g} s, "
+                f"beyond {math.degrees(PITCH_WARNING_RAD):.0f} deg: far outside the paper's small-angle "
+                "assumption (the exact geometry goes on to hull.max_pitch)"]
+    return []
+
+
+def slack_explanation(sc) -> str:
+    """Why a tendon goes slack in this scenario's sea, in numbers: the tension at rest, upright and at
+    the equilibrium, against the buoyancy's change per metre of elevation (the paper's hydrostatic eta)."""
+    from fmus.hull.equilibrium import stable_equilibrium
+    from fmus.hull.hydrostatics import hydrostatics
+    hp = sc.hull_properties()
+    L = sc["tendon"]["length"]
+    eq = stable_equilibrium(hp, L)
+    upright = hydrostatics(hp, L, 0.0).buoyancy - hp.mass * hp.g
+    per_m = hp.water_density * hp.g * hp.volume_factor * hp.section_area
+    return (f"the tendon went slack: its tension at rest is {eq.tension / 1e6:.3g} MN at the pitch equilibrium "
+            f"({upright / 1e6:.3g} MN upright), and the hull's buoyancy changes by {per_m / 1e6:.3g} MN per metre "
+            f"of surface elevation (the paper's hydrostatic eta): a trough of {max(upright, 0.0) / per_m:.2g} m "
+            "under the upright hull removes its tension (docs/model-decisions.md)")
 
 
 def run_many(scenarios, out_root: str | Path, **kwargs) -> list[Results]:
