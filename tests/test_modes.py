@@ -146,3 +146,20 @@ def test_case2_pitch_mode_under_each_reading():
     assert natural_modes(base).dominant("pitch").frequency_hz == f["strip"]
     assert 0.055 <= f["lumped"] < f["strip"] <= 0.07
     assert 0.09 < f["scaled"] < f["none"]
+
+
+@pytest.mark.parametrize("reading", ["strip", "lumped", "scaled", "none"])
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_mode_labels_do_not_depend_on_how_many_modes_are_asked_for(case, reading):
+    """Each mode's name comes from its own energy split among all the modes: the first two modes, the
+    default eight and all of them carry the same names and frequencies, and the dominant pitch and
+    surge modes are the same, under every reading of the added mass."""
+    sc = load_scenario(case).with_overrides({"hull": {"added_mass": reading}})
+    runs = [natural_modes(sc, n) for n in (2, 8, 10_000)]
+    full = [(m.label, m.frequency_hz) for m in runs[-1].modes]
+    for r in runs[:-1]:
+        assert [(m.label, m.frequency_hz) for m in r.modes] == full[:len(r.modes)]
+        for kind in ("pitch", "surge"):
+            assert r.dominant(kind).frequency_hz == runs[-1].dominant(kind).frequency_hz
+    assert sum(label == "hull pitch" for label, _ in full) <= 1
+    assert sum(label == "pendulum surge" for label, _ in full) <= 1

@@ -75,17 +75,20 @@ class ModalAnalysis:
     heights: np.ndarray
     modes: list[Mode] = field(default_factory=list)
     equilibrium_offset_m: float = 0.0      # the hinge's surge at the equilibrium (a current moves it)
+    all_modes: list[Mode] = field(default_factory=list, repr=False)   # every mode, of which ``modes`` are the first
 
     def dominant(self, kind: str) -> Mode:
-        """The hull's mode of ``kind``: "pitch", the mode with the largest share of its kinetic energy in
-        the hull's pitch (labelled ``hull pitch`` when that share is above a third); "surge", the
-        ``pendulum surge`` mode, else the mode with the largest share of the static surge response."""
+        """The hull's mode of ``kind`` among all modes (however many were asked for): "pitch", the mode with
+        the largest share of its kinetic energy in the hull's pitch (labelled ``hull pitch`` when that share
+        is above a third); "surge", the ``pendulum surge`` mode, else the mode with the largest share of the
+        static surge response."""
+        every = self.all_modes or self.modes
         if kind == "pitch":
-            return max(self.modes, key=lambda m: m.pitch_energy)
+            return max(every, key=lambda m: m.pitch_energy)
         if kind != "surge":
             raise ValueError(f"kind = {kind!r}: choose 'surge' or 'pitch'")
-        pend = [m for m in self.modes if m.label == "pendulum surge"]
-        return pend[0] if pend else max(self.modes, key=lambda m: m.surge_participation)
+        pend = [m for m in every if m.label == "pendulum surge"]
+        return pend[0] if pend else max(every, key=lambda m: m.surge_participation)
 
     def as_dict(self) -> dict:
         return {"tendon_model": self.tendon_model, "equilibrium_pitch_rad": self.equilibrium_pitch_rad,
@@ -136,7 +139,9 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
     surge_terms /= surge_terms.sum()
     pitch_terms /= pitch_terms.sum()
     out = ModalAnalysis(model, eq.pitch, eq.tension, heights)
-    for i in range(min(n_modes, w2.size)):
+    # every mode is built and named, then the first n_modes kept: a name comes from the mode's own energy
+    # split among all of them, not from how many are asked for
+    for i in range(w2.size):
         v = vecs[lateral, i]
         # scaled by the largest lateral displacement; a mode without one (pure pitch) by its pitch
         scale = np.max(np.abs(v)) if np.max(np.abs(v)) > 1e-9 * np.max(np.abs(vecs[:, i])) else abs(vecs[pitch_index, i])
@@ -160,6 +165,8 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
                               tendon_energy=tendon, pitch_energy=(1 - tendon) * pitch_share,
                               hull_surge_energy=(1 - tendon) * (1 - pitch_share)))
     _label(out.modes)
+    out.all_modes = list(out.modes)
+    del out.modes[n_modes:]
     return out
 
 
