@@ -33,25 +33,30 @@ def test_report_exists_with_every_figure_it_names(report):
 
 def test_claims_table_is_filled_from_the_runs(report):
     res = json.loads((report / "results.json").read_text())
-    ids = {c["claim"] for c in res["claims"]}
-    assert {"1a", "1b", "1c", "2a", "2b", "3", "4", "5a", "5b", "6a", "6b"} <= ids
+    ids = [c["claim"] for c in res["claims"]]
+    assert len(ids) == len(set(ids))                     # every row its own label
+    assert {"1a", "1b", "1c", "2a", "2b", "3", "4a", "4b", "4c", "5a", "5b", "6a", "6b"} <= set(ids)
     for c in res["claims"]:
-        # n/a only where the run stopped before its analysis window
+        # n/a only where the runs stopped before their analysis window
         assert c["holds"] in (True, False) or (c["holds"] is None and c["ours"].startswith("n/a")), c
         assert re.search(r"\d", c["ours"]), c        # a number of ours in every row
         assert c["explanation"]
-    # the numbers in the table are those of the analysis in the same file
+    # the numbers in the table are those of the analysis in the same file, under every reading
     c1 = next(c for c in res["claims"] if c["claim"] == "1a")
     f1 = res["modes"]["case1-beam"]["dominant_surge_hz"]
     assert f"{f1:.4f}" in c1["ours"]
-    # both readings of the hull's mass, and the bound that rules 0.44 Hz out
-    f0 = res["modes"]["case1-beam-without-added-mass"]["dominant_surge_hz"]
-    assert f"{f0:.4f}" in c1["ours"] and "0.367 Hz" in c1["explanation"]
-    # claim 3 on Case 2, as the paper states it; claim 4 with the model's own volume scaling
+    for r in ("strip", "lumped", "scaled", "none"):
+        assert f"{r} {res['modes'][f'case1-beam:{r}']['dominant_surge_hz']:.3g}" in c1["ours"]
+    assert "0.367 Hz" in c1["explanation"]
+    c2b = next(c for c in res["claims"] if c["claim"] == "2b")
+    for r in ("strip", "lumped"):
+        assert f"{r} {res['modes'][f'case2-beam:{r}']['dominant_pitch_hz']:.3g}" in c2b["ours"]
+    # claim 3 on Case 2, as the paper states it; claim 4 with the model's own inertia force
     c3 = next(c for c in res["claims"] if c["claim"] == "3")
     assert "(Case 2)" in c3["statement"] and "Hs 2 m" in c3["ours"]
-    c4 = next(c for c in res["claims"] if c["claim"] == "4")
-    assert "volume factor 0.25" in c4["explanation"] and "429 times" in c4["explanation"]
+    c4 = next(c for c in res["claims"] if c["claim"] == "4a")
+    # the column's inertia load on the full section: four times the 429 of the volume-scaled one
+    assert "the full section" in c4["explanation"] and "1718 times" in c4["explanation"]
     c5 = next(c for c in res["claims"] if c["claim"] == "5a")
     assert f"{res['equilibrium']['case2']['pitch_rad']:.4f}" in c5["ours"]
 

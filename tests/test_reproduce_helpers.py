@@ -38,3 +38,35 @@ def test_upright_volume_factor_is_where_the_upright_pitch_stiffness_changes_sign
     # a hull already stable upright keeps its own factor
     case1 = HullProperties(mass=453.0, inertia_cm=171.0)
     assert upright_volume_factor(case1, 470.0) == case1.volume_factor
+
+
+def test_claim_sentences_follow_their_numbers(monkeypatch):
+    """The sentences of claim 1c are computed from the same numbers as its row: move the PM band's upper
+    edge below every mode and the sentence says both are above it under every reading; move it above
+    every mode and it says under none. The helpers say where a frequency lies and how a std moved."""
+    from types import SimpleNamespace
+
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.campaigns.reproduction import claims
+    from orchestrator.reference.modes import natural_modes
+
+    sc = load_scenario("case1")
+    modes = {("case1", "beam"): natural_modes(sc, 50)}
+    for r in claims.READINGS:
+        modes[("case1", f"beam:{r}")] = natural_modes(sc.with_overrides({"hull": {"added_mass": r}}), 50)
+    study = SimpleNamespace(runs=[SimpleNamespace(scenario=sc)])
+
+    def sentence(band):
+        monkeypatch.setattr(claims.Evidence, "pm9", property(lambda self: band))
+        ev = claims.Evidence({}, modes, {}, {"transient": 60.0}, study)
+        claims.natural_frequencies(ev)
+        return next(c for c in ev.claims if c["claim"] == "1c")
+
+    low = sentence((1e-4, 1e-3))
+    assert "Both are above the band only under strip, lumped, scaled, none" in low["explanation"]
+    assert low["holds"] is True
+    high = sentence((1e-4, 100.0))
+    assert "Under no reading are both above the band" in high["explanation"] and high["holds"] is False
+    assert "strip: surge inside, pitch inside" in high["explanation"]
+    assert claims.band_words(0.183, 0.048, 0.223) == "inside"
+    assert claims.change_words(4.44, 3.78) == "rose by 17 %" and claims.change_words(3.0, 4.0) == "fell by 25 %"

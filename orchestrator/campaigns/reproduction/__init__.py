@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
+from fmus.hull.properties import ADDED_MASS_READINGS
 from orchestrator.campaigns.reproduction.analysis import (analyse_run, hull_to_tendon_inertia_load, pm_band,
                                                           upright_volume_factor)
 from orchestrator.campaigns.reproduction.claims import evaluate_claims
@@ -45,12 +46,15 @@ def _modes_and_equilibria(st, cases):
         base = next(r.scenario for r in st.runs if r.scenario.name == case)
         for model in ("beam", "spring"):
             modes[(case, model)] = natural_modes(base.with_overrides({"tendon": {"model": model}}), n_modes=200)
-        # the other reading of the paper's M-bar: the hull without the column's added mass
-        modes[(case, "beam-without-added-mass")] = natural_modes(
-            base.with_overrides({"tendon": {"model": "beam"}, "hull": {"CA_body": 0.0}}), n_modes=200)
+        # every reading of the paper's M-bar (docs/model-decisions.md), for the claims' side-by-side values
+        for reading in ADDED_MASS_READINGS:
+            for model in ("beam", "spring"):
+                modes[(case, f"{model}:{reading}")] = natural_modes(
+                    base.with_overrides({"tendon": {"model": model}, "hull": {"added_mass": reading}}), n_modes=200)
         hp = base.hull_properties()
         e = stable_equilibrium(hp, base["tendon"]["length"])
         eq[case] = {"pitch_rad": e.pitch, "tension_N": e.tension, "pitch_stiffness_Nm_rad": e.stiffness,
+                    "upright_stiffness_Nm_rad": pitch_stiffness(hp, base["tendon"]["length"]),
                     "upright_volume_factor": upright_volume_factor(hp, base["tendon"]["length"]),
                     "volume_factor": hp.volume_factor}
     return modes, eq
@@ -84,13 +88,14 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
     paths = draw_figures(out, st, an, modes, cases)
     mode_rows = mode_table(cases, an, modes)
     write_statistics(out / "statistics.csv", statistics_rows(an))
-    n_ok = write_report(out, st, quick, claims, eq, mode_rows, an, modes, cases, paths, t_start)
+    n_ok, n_no, n_na = write_report(out, st, quick, claims, eq, mode_rows, an, modes, cases, paths, t_start)
     results = {"study": st.name, "quick": quick, "settings": settings, "paper": PAPER, "judge": JUDGE,
                "claims": claims, "modes_vs_psd": mode_rows, "equilibrium": eq,
                "modes": {f"{c}-{m}": v.as_dict() for (c, m), v in modes.items()},
                "runs": [{k: v for k, v in a.items() if k not in ("data", "psd")} for a in an.values()],
                "wall_time_s": time.perf_counter() - t_start}
     (out / "results.json").write_text(json.dumps(results, indent=1, default=_json_default))
-    log(f"reproduce: {n_ok}/{len(claims)} claims hold; report in {out / 'report.md'} "
+    log(f"reproduce: {n_ok} hold, {n_no} do not, {n_na} n/a of {len(claims)} claims"
+        f"{' (a smoke test: windows too short to count)' if quick else ''}; report in {out / 'report.md'} "
         f"({time.perf_counter() - t_start:.0f} s)")
     return out / "report.md"

@@ -3,6 +3,7 @@ analysis window, ratios between runs, the PM band, and the closed forms its clai
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -37,6 +38,10 @@ def analyse_run(spec, record, settings) -> dict:
            "case": spec.scenario.name, "Hs_m": float(spec.scenario["waves"]["Hs"]) if spec.forcing != "none" else 0.0,
            "status": record.status, "message": record.message, "end_time_s": record.end_time,
            "wall_time_s": record.wall_time, "data": d, "stats": {}, "psd": {}, "peaks": {}}
+    try:
+        out["face_crossings"] = json.loads((Path(record.out_dir) / "run.json").read_text()).get("face_crossings")
+    except (OSError, ValueError):
+        out["face_crossings"] = None
     if d is None:
         return out
     t = d["time_s"]

@@ -9,8 +9,9 @@ import platform
 import time
 from pathlib import Path
 
+from fmus.hull.properties import ADDED_MASS_READINGS
 from orchestrator.campaigns.reproduction.analysis import QUANT, mode_vs_psd
-from orchestrator.campaigns.reproduction.claims import fmt
+from orchestrator.campaigns.reproduction.claims import change_words, fmt
 from orchestrator.campaigns.reproduction.paper import JUDGE
 
 __all__ = ["Doc", "verdict", "mode_table", "statistics_rows", "write_statistics", "write_report"]
@@ -110,8 +111,15 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
     doc = Doc()
     doc.h(1, f"Reproduction of Adrezin & Benaroya (1999){' - quick run' if quick else ''}")
     n_ok = sum(1 for c in claims if c["holds"] is True)
-    doc.p(f"{len(st.runs)} co-simulations of the study '{st.name}' ({st.description}); {n_ok} of "
-          f"{len(claims)} claims hold by the thresholds below. Every number here was computed by "
+    n_no = sum(1 for c in claims if c["holds"] is False)
+    n_na = len(claims) - n_ok - n_no
+    if quick:
+        doc.p("**A smoke test, not a reproduction.** The quick study's random seas last "
+              f"{settings['waves_duration']:g} s with {settings['transient']:g} s cut: windows far too short "
+              "for its statistics, spectra and so its verdicts to count. `tlp-cosim reproduce` (the full "
+              "study) gives the verdicts.")
+    doc.p(f"**{n_ok} hold, {n_no} do not, {n_na} n/a** of the paper's {len(claims)} claims, by the thresholds "
+          f"below. {len(st.runs)} co-simulations of the study '{st.name}' ({st.description}). Every number here was computed by "
           f"`tlp-cosim reproduce{' --quick' if quick else ''}` from the runs in `runs/`; "
           f"generated {time.strftime('%Y-%m-%d %H:%M:%S')} on {platform.node()} "
           f"(Python {platform.python_version()}), {time.perf_counter() - t_start:.0f} s wall.")
@@ -145,6 +153,17 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
     doc.table(["case", "tendon", "quantity", "mode [Hz]", "PSD peak [Hz]", "df [Hz]", "agrees", "note"],
               [[r["case"], r["tendon"], r["quantity"], f"{r['mode_hz']:.4g}", fmt(r["psd_peak_hz"], 4),
                 fmt(r["df_hz"], 3), verdict(r["agrees"]), r["note"]] for r in mode_rows])
+    doc.p("Under each reading of the hull's added mass (`hull.added_mass`, docs/model-decisions.md), beam "
+          "tendon, the dominant modes [Hz]; the runs use the scenario's reading.")
+    rows = []
+    paper_hz = {("case1", "surge"): "0.44", ("case1", "pitch"): "0.83", ("case2", "pitch"): "about 0.06 (response)"}
+    for c in cases:
+        if (c, "beam:strip") not in modes or c.endswith("current"):
+            continue
+        for kind in ("surge", "pitch"):
+            rows.append([c, kind] + [f"{modes[(c, f'beam:{r}')].dominant(kind).frequency_hz:.4g}"
+                                     for r in ADDED_MASS_READINGS] + [paper_hz.get((c, kind), "")])
+    doc.table(["case", "mode"] + list(ADDED_MASS_READINGS) + ["paper"], rows)
     for c in cases:
         m = modes[(c, "beam")]
         doc.p(f"{c}, beam tendon, first modes: " + "; ".join(f"{x.frequency_hz:.4f} Hz ({x.label})" for x in m.modes[:6]))
@@ -167,6 +186,20 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
     failed = [a for a in an.values() if a["status"] != "completed"]
     for a in failed:
         doc.p(f"{a['key']} stopped at t = {a['end_time_s']:g} s: {' '.join(a['message'].split())[:400]}")
+    doc.h(3, "The hull's faces across the surface")
+    doc.p("The hull's top under water, or its bottom out of it (the cut cylinder's exact wet volume carries "
+          "the run on: docs/model-decisions.md); at the macro step's resolution, from each run's run.json.")
+    face_rows = []
+    for key, a in an.items():
+        for event, words in (("top_wet", "top under water"), ("bottom_dry", "bottom out of the water")):
+            r = (a.get("face_crossings") or {}).get(event) or {}
+            if r.get("count"):
+                face_rows.append([key, words, r["count"], f"{r['total_s']:.4g}", f"{r['first_s']:g}",
+                                  f"{a['end_time_s']:g}", a["status"]])
+    if face_rows:
+        doc.table(["run", "face", "times", "in all [s]", "first at [s]", "run end [s]", "status"], face_rows)
+    else:
+        doc.p("No run's hull crossed the surface with a face.")
     doc.p("All statistics per run and quantity: statistics.csv; every run's time series: runs/<run>/timeseries.csv.")
     cur = an.get("case1-current-beam")
     if cur and cur["stats"] and ("case1-current", "beam") in modes:
@@ -178,10 +211,11 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
               f"(without the current {fmt(base['stats']['hull_surge_m']['mean'] if base and base['stats'] else math.nan, 3)} m); "
               f"the static equilibrium under the current alone puts the hinge {m.equilibrium_offset_m:.4g} m "
               f"downstream, pitched {m.equilibrium_pitch_rad:.4g} rad: the waves' drag, quadratic in the total "
-              "velocity, adds to the current's mean load. The surge std is "
-              f"{fmt(cur['stats']['hull_surge_m']['std'], 3)} m against "
-              f"{fmt(base['stats']['hull_surge_m']['std'] if base and base['stats'] else math.nan, 3)} m: the "
-              "current's drag damps the response.")
+              "velocity, adds to the current's mean load. With the current the surge std "
+              + change_words(cur["stats"]["hull_surge_m"]["std"],
+                             base["stats"]["hull_surge_m"]["std"] if base and base["stats"] else math.nan)
+              + f" ({fmt(cur['stats']['hull_surge_m']['std'], 3)} m against "
+              f"{fmt(base['stats']['hull_surge_m']['std'] if base and base['stats'] else math.nan, 3)} m).")
     doc.h(2, "Figures")
     for key, pth in paths['runs'].items():
         doc.img(f"figures/{pth.name}", f"{key}: time histories and PSDs (dashed: natural frequencies)")
@@ -192,4 +226,4 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
         doc.img(f"figures/{pth.name}", f"{key}: tendon deflected shape")
     (out / "report.md").write_text(doc.markdown())
     (out / "report.html").write_text(doc.html("Reproduction of Adrezin & Benaroya (1999)"))
-    return n_ok
+    return n_ok, n_no, n_na
