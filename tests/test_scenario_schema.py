@@ -217,3 +217,27 @@ def test_generated_runs_complete_or_stop_in_range_with_their_own_rows(raw, built
         assert doc["status"] == "completed" and t[-1] == pytest.approx(1.0)
     else:
         assert doc["status"] == "failed" and "t = " in doc["message"] and len(err) == 1
+
+
+@pytest.mark.parametrize("model,key,value", [("beam", "EA", 4e9), ("spring", "CD", 2.0),
+                                             ("spring", "youngs_modulus", 1.0e11), ("spring", "max_substep", 0.01)])
+def test_a_tendon_key_the_model_does_not_read_is_refused(model, key, value):
+    """Every [tendon] key is read by the chosen model or keeps its default: the inextensible beam refuses
+    the spring's EA, the massless spring the beam's section, drag and integrator keys, each in one line
+    naming the key and the model (the keys each model reads are its parameter declarations)."""
+    with pytest.raises(ScenarioError, match=rf"tendon\.{key} = .* is not used: .*tendon\.model = '{model}'"):
+        load_scenario("case1").with_overrides({"tendon": {"model": model, key: value}})
+    other = "spring" if model == "beam" else "beam"
+    load_scenario("case1").with_overrides({"tendon": {"model": other, key: value}})
+
+
+def test_the_cli_refuses_ea_with_the_beam(tmp_path):
+    import subprocess
+    import sys
+    f = tmp_path / "ea.toml"
+    f.write_text("[tendon]\nEA = 4e9\n")
+    r = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(f), "--duration", "1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "tendon.EA = 4000000000.0 is not used" in r.stderr and "'beam'" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 from orchestrator.analysis.fatigue import DNV_D_SEAWATER_CP, SNCurve, miner_damage, rainflow_ranges
-from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_stress
+from orchestrator.analysis.tendon_loads import (bending_moment, effective_tension, envelopes, fibre_damage,
+                                                fibre_stress)
 from orchestrator.app.api import slack_warnings
 
 
@@ -27,8 +28,9 @@ def test_effective_tension_grows_by_the_net_buoyancy_of_the_length_above():
     np.testing.assert_allclose(Te, [[5e7 + 1200 * 470, 5e7 + 1200 * 235, 5e7], [6e7 + 1200 * 470, 6e7 + 1200 * 235, 6e7]])
     env = envelopes(Te)
     np.testing.assert_allclose(env["max"] - env["min"], 1e7) and np.testing.assert_allclose(env["std"], 5e6)
-    # the fibre on the tension side: axial plus |M| r / I
-    assert fibre_stress(1e6, -2e3, 0.01, 1e-4, 0.3)[()] == pytest.approx(1e8 + 2e3 * 0.3 / 1e-4)
+    # each extreme fibre: axial plus or minus M r / I
+    assert fibre_stress(1e6, -2e3, 0.01, 1e-4, 0.3, side=-1.0)[()] == pytest.approx(1e8 + 2e3 * 0.3 / 1e-4)
+    assert fibre_stress(1e6, -2e3, 0.01, 1e-4, 0.3, side=1.0)[()] == pytest.approx(1e8 - 2e3 * 0.3 / 1e-4)
 
 
 @pytest.mark.parametrize("range_mpa", [40.0, 150.0])
@@ -62,3 +64,42 @@ def test_a_tension_near_slack_is_warned_about():
     w = slack_warnings(ts)
     assert len(w) == 1 and "near slack" in w[0] and "t = 9.5 s" in w[0]
     assert slack_warnings(ts.iloc[:5]) == []
+
+
+# the paper's section: A, I and the outer radius
+_A, _I, _R = 0.0194, 8.7e-4, 0.3048
+
+
+@pytest.mark.parametrize("range_mpa", [40.0, 300.0])      # S and S/2 on the m = 5, and on the m = 3 slope
+def test_pure_alternating_bending_counts_full_cycles_at_each_fibre(range_mpa):
+    """A bending moment alternating between -M0 and +M0 1000 times, no axial load: each extreme fibre
+    sees 1000 cycles of range 2 M0 r / I, and Miner's sum is 1000 / N(S) on either slope within 1e-9 at
+    both fibres. An absolute value of M (the previous rule) would count 2000 cycles of half the range:
+    4 times less damage for m = 3, 16 times less for m = 5."""
+    M0 = 0.5 * range_mpa * 1e6 * _I / _R
+    M = M0 * np.cos(0.5 * np.pi * np.arange(4001))        # +M0, 0, -M0, 0, ...: +M0 first and last
+    d = fibre_damage(np.zeros_like(M), M, _A, _I, _R, 1000.0)
+    want = 1000.0 / DNV_D_SEAWATER_CP.cycles_to_failure(range_mpa)
+    for f in d["per_fibre"]:
+        assert f["damage"] == pytest.approx(want, rel=1e-9)
+        assert f["cycles"] == pytest.approx(1000.0, rel=1e-12)
+    folded = miner_damage(np.abs(M) * _R / _I, 1000.0)["damage"]
+    m = 3.0 if range_mpa > 2 * 84 else 5.0
+    assert want / folded == pytest.approx(2.0 ** m / 2.0, rel=1e-6)
+
+
+def test_axial_and_bending_in_phase_damage_the_fibre_they_stretch_together():
+    """Tension T0 + T1 cos and moment M0 cos in phase, 500 cycles: the +y fibre's range is
+    2 (T1 / A + M0 r / I), the -y fibre's 2 |T1 / A - M0 r / I| (a hand count of each history's
+    turning points), and the worst fibre reported is +y."""
+    T0, T1 = 3e7, 2e5
+    M0 = 4e4
+    k = np.arange(1001)
+    c = np.cos(np.pi * k)
+    d = fibre_damage(T0 + T1 * c, M0 * c, _A, _I, _R, 500.0)
+    plus = 2 * (T1 / _A + M0 * _R / _I) / 1e6
+    minus = 2 * abs(T1 / _A - M0 * _R / _I) / 1e6
+    N = DNV_D_SEAWATER_CP.cycles_to_failure
+    assert d["per_fibre"][0]["damage"] == pytest.approx(500 / N(plus), rel=1e-9)
+    assert d["per_fibre"][1]["damage"] == pytest.approx(500 / N(minus), rel=1e-9)
+    assert d["worst_side"] == 1.0 and d["damage"] == d["per_fibre"][0]["damage"]

@@ -132,7 +132,7 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     envelopes (with tendon snapshots), and Miner's fatigue damage (orchestrator.analysis.tendon_loads,
     orchestrator.analysis.fatigue)."""
     from orchestrator.analysis.fatigue import miner_damage
-    from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_stress
+    from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_damage
     from orchestrator.app.scenario import scenario_from_data
     props = scenario_from_data(sc, "run.json").beam_properties()
     beam = sc["tendon"]["model"] == "beam"
@@ -161,13 +161,17 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     for name, field, unit in (("tendon_effective_tension", Te, "N"), ("tendon_bending_moment", M, "N m")):
         for k, v in envelopes(field).items():
             ds[f"{name}_{k}_{unit.replace(' ', '')}"] = ("node", v, {"units": unit, "long_name": f"{k} over the snapshots"})
-    sigma = fibre_stress(Te, M, props.steel_area, props.area_moment, props.outer_diameter / 2)
     span = float(times[-1] - times[0]) if times.size > 1 else 0.0
-    ds["tendon_fatigue_damage_per_year"] = ("node", np.array([miner_damage(sigma[:, j], span)["damage_per_year"]
-                                                              for j in range(sigma.shape[1])]),
-                                            {"units": "1", "long_name": "Miner's damage per year of the outer-fibre "
-                                             "stress (DNV-RP-C203 D, seawater with cathodic protection), from the "
+    per_node = [fibre_damage(Te[:, j], M[:, j], props.steel_area, props.area_moment, props.outer_diameter / 2, span)
+                for j in range(Te.shape[1])]
+    ds["tendon_fatigue_damage_per_year"] = ("node", np.array([d["damage_per_year"] for d in per_node]),
+                                            {"units": "1", "long_name": "Miner's damage per year of the worst of "
+                                             "the section's two extreme fibres in the plane of bending "
+                                             "(DNV-RP-C203 D, seawater with cathodic protection), from the "
                                              "snapshots: resolve the wave periods with run.shape_interval"})
+    ds["tendon_fatigue_worst_fibre"] = ("node", np.array([d["worst_side"] for d in per_node]),
+                                        {"units": "1", "long_name": "the fibre whose damage is reported: +1 on "
+                                         "the +y side (stretched by a positive bending moment), -1 on the -y side"})
 
 
 def write_netcdf(folder: Path, path: Path | None = None) -> Path:

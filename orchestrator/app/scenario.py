@@ -166,6 +166,7 @@ def _validate(d: dict, origin: str) -> Scenario:
         _in("tendon", TendonProperties.from_mapping, {k: t[k] for k in _BEAM_KEYS})
         _in("tendon", lambda: SpringProperties(**{k: t[k] for k in _SPRING_KEYS}))
         check_range("tendon.probe_height", t["probe_height"], 0.0, t["length"], unit="m")
+        _check_tendon_keys_used(t)
         # the sea as the FMUs will make it (a spectrum, its peak below omega_max, a current profile)
         _in("waves", make_wave_field, w)
         _check_steps(r, t, h)
@@ -185,6 +186,26 @@ def _validate(d: dict, origin: str) -> Scenario:
     except (ValueError, ModelAssumptionError) as exc:  # the physics' own refusals (no equilibrium, a spectrum without a peak)
         raise ScenarioError(f"{origin}: {' '.join(str(exc).split())}") from None
     return Scenario(d, origin)
+
+
+TENDON_MODEL_KEYS = {"beam": frozenset(_BEAM_KEYS), "spring": frozenset(_SPRING_KEYS)}
+"""The [tendon] keys each tendon model reads (its parameter declarations): a key the chosen model does not
+read must keep its default, else the scenario is refused (no key accepted and ignored)."""
+
+
+def unused_tendon_keys(model: str) -> frozenset:
+    """The [tendon] keys that ``model`` does not read and another model does."""
+    others = frozenset().union(*(k for m, k in TENDON_MODEL_KEYS.items() if m != model))
+    return others - TENDON_MODEL_KEYS[model]
+
+
+def _check_tendon_keys_used(t: dict) -> None:
+    model = t["model"]
+    for k in sorted(unused_tendon_keys(model)):
+        if t[k] != DEFAULTS["tendon"][k]:
+            users = ", ".join(m for m, keys in TENDON_MODEL_KEYS.items() if k in keys)
+            raise ParameterError(f"tendon.{k}", t[k], f"its default {DEFAULTS['tendon'][k]!r} with tendon.model = "
+                                 f"{model!r}, which does not use it (the {users} tendon does)", problem="is not used")
 
 
 def _in(section: str, fn, *args):

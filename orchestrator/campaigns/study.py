@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from orchestrator.app.scenario import ScenarioError, load_scenario
+from orchestrator.app.scenario import ScenarioError, load_scenario, unused_tendon_keys
 
 __all__ = ["RunSpec", "Study", "load_study", "run_study", "RunRecord"]
 
@@ -119,7 +119,13 @@ def load_study(source: str = "paper", quick: bool = False) -> Study:
         ov = _merge(ov, entry.get("overrides", {}))
         base = load_scenario(entry["preset"])
         for model in models:
-            sc = base.with_overrides(_merge(ov, {"tendon": {"model": model}}))
+            # the study's common overrides are for every model: a [tendon] key that this model does not
+            # read (the beam's max_substep for the spring) is left out for it, not refused
+            own = copy.deepcopy(ov)
+            common_tendon = set(common.get("tendon", {})) - set(entry.get("overrides", {}).get("tendon", {}))
+            for k in common_tendon & unused_tendon_keys(model):
+                own.get("tendon", {}).pop(k, None)
+            sc = base.with_overrides(_merge(own, {"tendon": {"model": model}}))
             if model == "beam" and not free:
                 sc = sc.with_overrides({"run": {"shape_interval": 1.0}})
             st.runs.append(RunSpec(entry["id"], model, sc, forcing))
