@@ -125,16 +125,18 @@ def test_modes_and_monolithic_reference_take_the_current():
 @pytest.mark.slow
 def test_mean_offset_of_a_run_in_current_without_waves_is_the_static_equilibrium(built_fmus, tmp_path):
     """The co-simulation starts at the still-water equilibrium; the current's drag moves the hull
-    downstream and damps the swing; over the last 100 s of 300 the hull's surge is the static
-    equilibrium's of the monolithic reference under the same current, to 1e-5 relative."""
+    downstream and damps the swing; over the last 300 s of 800 the hull's surge is the static
+    equilibrium's of the monolithic reference under the same current, to 1e-5 relative. (The column's
+    added mass on the full section makes the swing a 0.011 Hz pendulum: it decays to 3e-4 by 300 s,
+    to 4e-8 by 600 s.)"""
     from orchestrator.app.runner import run_scenario
     from orchestrator.app.scenario import load_scenario
     from orchestrator.reference.monolithic import MonolithicTLP
-    sc = load_scenario("case1-current").with_overrides({"waves": {"Hs": 0.0}, "run": {"duration": 300.0}})
+    sc = load_scenario("case1-current").with_overrides({"waves": {"Hs": 0.0}, "run": {"duration": 800.0}})
     res = run_scenario(sc, tmp_path / "run", fmu_dir=built_fmus["waves"].parent, progress=False)
     assert res.status == "completed", res.message
     d = np.genfromtxt(tmp_path / "run" / "timeseries.csv", delimiter=",", names=True)
-    late = d["time_s"] >= 200.0
+    late = d["time_s"] >= 500.0
     m = MonolithicTLP.from_scenario(sc)
     z = m.static_equilibrium()
     assert np.mean(d["hull_surge_m"][late]) == pytest.approx(z[m.N - 1], rel=1e-5)

@@ -165,7 +165,7 @@ def test_lateral_mass_is_the_hull_mass_plus_the_columns_added_mass(built_fmus):
     props = HullProperties(**CASE2)
     e = stable_equilibrium(props, 470.0)
     L = 30.0 / math.cos(e.pitch)
-    for ca, want in (("strip", 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), ("none", 4.53e6)):
+    for ca, want in ((0, 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), (3, 4.53e6)):
         with Slave(built_fmus["hull"], "hull") as s:
             s.initialize(0.0, dict(CASE2, hinge_mode="fixed", added_mass=ca))
             assert s.get(["lateral_mass"])["lateral_mass"] == pytest.approx(want, rel=1e-9)

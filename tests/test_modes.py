@@ -116,10 +116,11 @@ def test_modes_command_prints_the_frequencies_and_writes_json(tmp_path, capsys):
 def test_spring_cosimulation_of_case2_converges_and_rings_at_its_modes(built_fmus, tmp_path):
     """The heavy hull on the massless spring: `auto` picks the force/force scheme (docs/coupling.md); the
     joint converges and the free vibration's PSD peaks sit on the linearised modes within the PSD's
-    resolution (the motion/force Newton left force residuals of 7e7 N here)."""
+    resolution (the motion/force Newton left force residuals of 7e7 N here). 1200 s: the pendulum surge
+    is at 0.0058 Hz with the column's added mass, and the peak search starts at 2.5 df."""
     from orchestrator.engine.cosimulation import CoSimulation
     from orchestrator.app.runner import fmu_paths
-    T = 300.0
+    T = 1200.0
     sc = load_scenario("case2").with_overrides({
         "tendon": {"model": "spring", "max_substep": 0.05}, "hull": {"max_substep": 0.05},
         "run": {"forcing": "none", "initial_offset": 1.0, "duration": T, "output_interval": 0.1}})

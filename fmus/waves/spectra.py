@@ -17,7 +17,11 @@ from scipy.interpolate import CubicHermiteSpline
 
 from fmus.common.checks import ParameterError, check_range
 
-__all__ = ["PiersonMoskowitz", "Jonswap", "TabulatedSpectrum", "GRAVITY", "dnv_gamma", "parse_pairs"]
+MIN_HS = 1e-3
+"""The smallest significant wave height [m] of a spectrum: below a millimetre the spectrum's constants
+underflow (Hs^2 of 1e-200 m is 0); Hs = 0 is calm water."""
+
+__all__ = ["MIN_HS", "PiersonMoskowitz", "Jonswap", "TabulatedSpectrum", "GRAVITY", "dnv_gamma", "parse_pairs"]
 
 GRAVITY = 9.81
 """Default gravitational acceleration [m/s^2]; the paper's derived values use 9.81."""
@@ -81,7 +85,7 @@ class PiersonMoskowitz(_GeneralisedPM):
     """
 
     def __init__(self, Hs: float, g: float = GRAVITY, alpha: float = 8.1e-3, beta: float = 3.11):
-        self.Hs = check_range("Hs", Hs, 0.0, lo_open=True, unit="m")
+        self.Hs = check_range("Hs", Hs, MIN_HS, unit="m")
         self.g = check_range("g", g, 0.0, lo_open=True, unit="m/s2")
         super().__init__(alpha * g**2, beta / self.Hs**2)
 
@@ -123,7 +127,7 @@ class Jonswap:
     _N_TABLE = 4001
 
     def __init__(self, Hs: float, Tp: float, gamma: float = 3.3):
-        self.Hs = check_range("Hs", Hs, 0.0, lo_open=True, unit="m")
+        self.Hs = check_range("Hs", Hs, MIN_HS, unit="m")
         self.Tp = check_range("Tp", Tp, 0.0, lo_open=True, unit="s")
         self.gamma = check_range("gamma", gamma, 1.0, 20.0)
         wp = 2 * math.pi / self.Tp
