@@ -141,3 +141,26 @@ def test_mean_offset_of_a_run_in_current_without_waves_is_the_static_equilibrium
     z = m.static_equilibrium()
     assert np.mean(d["hull_surge_m"][late]) == pytest.approx(z[m.N - 1], rel=1e-5)
     assert np.mean(d["hull_pitch_rad"][late]) == pytest.approx(z[m.N], rel=1e-4)
+
+
+def test_modes_under_a_current_report_the_currents_equilibrium():
+    """Under a current `modes` gives the equilibrium it linearises about: the current's pitch, offset and
+    top tension, those of the monolithic reference's static equilibrium under the current (the hull's
+    vertical pull there), not the still water's."""
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.reference.modes import natural_modes
+    from orchestrator.reference.monolithic import MonolithicTLP
+    from fmus.hull.equilibrium import stable_equilibrium
+    sc = load_scenario("case2").with_overrides({"waves": {"current_profile": "uniform", "current_speed": 1.0}})
+    res = natural_modes(sc, 2)
+    m = MonolithicTLP.from_scenario(sc.with_overrides({"waves": {"Hs": 0.0}}))
+    z = m.static_equilibrium()
+    zero = np.zeros(m.N + 1)
+    q, _ = m.hull_coordinates(z[:m.N], z[m.N])
+    node, strip, eta = m.sea(0.0, z[:m.N], q)
+    T = float(m.residual(z, zero, zero, node, strip, eta)[1][4][0])
+    assert res.equilibrium_pitch_rad == pytest.approx(z[m.N], rel=1e-9)
+    assert res.equilibrium_offset_m == pytest.approx(z[m.N - 1], rel=1e-9)
+    assert res.equilibrium_tension_N == pytest.approx(T, rel=1e-9)
+    still = stable_equilibrium(sc.hull_properties(), 470.0)
+    assert abs(res.equilibrium_tension_N / still.tension - 1) > 1e-3

@@ -200,7 +200,10 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
     res = _solve(M, K, np.arange(N), N - 1, N, m.beam.node_heights(), n_modes, "beam", eq, m.beam.mass, Mh)
     res.equilibrium_offset_m = float(z0[N - 1])
     if current:
+        # the current's equilibrium, not the still water's: its pitch and the hull's vertical pull on the
+        # tendon there (the generalised vertical force at rest: buoyancy, weight and the current's drag)
         res.equilibrium_pitch_rad = float(z0[N])
+        res.equilibrium_tension_N = float(m.residual(z0, zero, zero, node, strip, eta)[1][4][0])
     return res
 
 

@@ -57,6 +57,11 @@ def _modes_and_equilibria(st, cases):
                     "upright_stiffness_Nm_rad": pitch_stiffness(hp, base["tendon"]["length"]),
                     "upright_volume_factor": upright_volume_factor(hp, base["tendon"]["length"]),
                     "volume_factor": hp.volume_factor}
+        if base["waves"]["current_profile"] != 0:
+            # under a current: its equilibrium (the modes are taken about it), not the still water's
+            m = modes[(case, "beam")]
+            eq[case].update({"pitch_rad": m.equilibrium_pitch_rad, "tension_N": m.equilibrium_tension_N,
+                             "under_current": True, "offset_m": m.equilibrium_offset_m})
     return modes, eq
 
 

@@ -142,10 +142,14 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
           "a single Hann segment over the whole record for free vibrations. The paper's misprints and our "
           "readings of them: docs/model-decisions.md.")
     doc.h(2, "Static equilibrium")
+    doc.p("About the hinge, in still water; for a case with a current, under the current (its hinge offset "
+          "in the last column).")
     doc.table(["case", "pitch [rad]", "pitch [deg]", "top tension [N]", "pitch stiffness [N m/rad]",
-               "volume factor for upright"],
+               "volume factor for upright", "under a current: hinge offset [m]"],
               [[c, f"{e['pitch_rad']:.4f}", f"{math.degrees(e['pitch_rad']):.2f}", f"{e['tension_N']:.4g}",
-                f"{e['pitch_stiffness_Nm_rad']:.4g}", fmt(e["upright_volume_factor"], 4)] for c, e in eq.items()])
+                f"{e['pitch_stiffness_Nm_rad']:.4g}" if not e.get("under_current") else "(still water's: "
+                f"{e['pitch_stiffness_Nm_rad']:.4g})", fmt(e["upright_volume_factor"], 4),
+                f"{e['offset_m']:.4g}" if e.get("under_current") else ""] for c, e in eq.items()])
     doc.h(2, "Natural frequencies: linearised modes against free-vibration PSD peaks")
     doc.p("`tlp-cosim modes` linearises the coupled system about its static equilibrium; the dominant "
           "surge (pitch) mode is the one with the largest share of the static surge (pitch) response. "
