@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from orchestrator.app.atomic import atomic_write
 from orchestrator.app import toml_io
 from orchestrator.engine.outputs import COLUMN_DOC
 
@@ -178,7 +179,5 @@ def write_netcdf(folder: Path, path: Path | None = None) -> Path:
     """Write ``results.nc`` (or ``path``) from a result folder; returns its path."""
     folder = Path(folder)
     path = Path(path) if path is not None else folder / "results.nc"
-    tmp = path.with_name(f".{path.name}.tmp")
-    build_dataset(folder).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
-    tmp.replace(path)
-    return path
+    ds = build_dataset(folder)
+    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))

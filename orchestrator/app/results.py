@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 import json
-import os
 import platform
 from pathlib import Path
 
 import numpy as np
+
+from orchestrator.app.atomic import atomic_write
 
 __all__ = ["versions", "write_run_json"]
 
@@ -32,10 +33,5 @@ def write_run_json(path: Path, scenario, result) -> None:
            "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
            **result.extra}
-    # whole or not at all (a full disk, a kill while writing): a temporary file moved in
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(json.dumps(doc, indent=2, default=float))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=2, default=float)))

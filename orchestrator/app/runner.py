@@ -2,6 +2,7 @@
 write the result folder (``timeseries.csv``, ``run.json``)."""
 from __future__ import annotations
 
+import tempfile
 import time
 from pathlib import Path
 
@@ -118,9 +119,7 @@ def prepare_out_dir(out: Path) -> None:
     a file, lies under a file, is read-only (before any FMU is loaded)."""
     try:
         out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        tempfile.TemporaryFile(dir=out).close()      # a private name: nothing planted there is followed
         for name in RESULT_FILES:
             (out / name).unlink(missing_ok=True)
     except OSError as exc:

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
+from orchestrator.app.atomic import atomic_write
 from orchestrator.analysis.extreme_estimates import extreme_estimates
 from orchestrator.analysis.extreme_samples import block_length, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
@@ -299,12 +300,12 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
 def _write_csv(path: Path, rows: list[dict], columns=None):
     import csv
     columns = columns or (list(rows[0]) if rows else [])
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, path)
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+            w.writeheader()
+            w.writerows(rows)
+    atomic_write(path, write)
 
 
 def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:

@@ -1,0 +1,33 @@
+"""Files written whole or not at all, through a private temporary file: no reader sees a torn file, and
+no fixed name is followed (a symlink planted at ``.results.nc.tmp`` is never written through)."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+__all__ = ["atomic_write", "umask_mode"]
+
+
+def umask_mode(mode: int = 0o666) -> int:
+    """``mode`` less this process's umask: the mode an ordinary ``open`` would give a new file."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def atomic_write(path: Path, write) -> Path:
+    """Call ``write(tmp)`` on a new private file beside ``path`` (made with O_EXCL by ``mkstemp``, under a
+    name nobody can predict), give it the umask's mode, and rename it onto ``path``; the temporary file
+    is removed if anything fails. Returns ``path``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, umask_mode())
+        os.replace(tmp, path)
+    finally:
+        if os.path.lexists(tmp):
+            os.unlink(tmp)
+    return path
