@@ -86,8 +86,8 @@ def _fmpy_surge(ssp: Path) -> np.ndarray:
 
 def _against_ours(theirs: np.ndarray, reference: dict, case: str, tendon: str, tool: str) -> float:
     """Relative RMS difference of the surge after each step from our master's every 0.1 s."""
-    ours = reference[f"{case}-{tendon}"][1:, 1]          # t = 0.1, 0.2, ... 600 s
     steps = int(round(T / H))
+    ours = reference[f"{case}-{tendon}"][1:steps // 2 + 1, 1]   # t = 0.1, 0.2, ... T
     assert theirs.size >= steps, f"{tool} gave {theirs.size} of {steps} steps"
     mine = theirs[:steps][1::2]                           # after steps 2, 4, ...: t = 0.1, 0.2, ...
     rms = np.sqrt(np.mean(ours ** 2))

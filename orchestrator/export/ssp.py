@@ -114,6 +114,11 @@ def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> El
     ps = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
     params = SubElement(ps, _q("ssv", "Parameters"))
     for var, val in sorted(values.items()):
+        if table[var].type == "Boolean" and not bool(val):
+            # fmpy's SSP runner sets every Boolean of a parameter set to true (it tests the literal
+            # "false" against 0.0); a false one is left to the FMU's default, which export_ssp has
+            # checked to be false
+            continue
         p = SubElement(params, _q("ssv", "Parameter"), {"name": prefix + var})
         _ssv_value(p, table[var].type, val)
     return ps
@@ -137,6 +142,10 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
             if v.type == "String" and not ssv_strings and str(val) != str(v.start):
                 raise ValueError(f"{comp}.{var} = {val!r} differs from the FMU's default {v.start!r}, and "
                                  "fmpy's SSP runner cannot set String variables: change the FMU's default")
+            if v.type == "Boolean" and not bool(val) and str(v.start).lower() not in ("false", "0"):
+                raise ValueError(f"{comp}.{var} = false differs from the FMU's default {v.start!r}, and "
+                                 "fmpy's SSP runner sets every Boolean of a parameter set to true: change "
+                                 "the FMU's default")
     root = Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": f"tlp_{sc.name}",
                                                              "generationTool": "tlp-cosim export-ssp"})
     system = SubElement(root, _q("ssd", "System"), {"name": "tlp", "description": (
