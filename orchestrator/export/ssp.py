@@ -114,11 +114,6 @@ def _parameter_set(values: dict, table: dict, name: str, prefix: str = "") -> El
     ps = Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
     params = SubElement(ps, _q("ssv", "Parameters"))
     for var, val in sorted(values.items()):
-        if table[var].type == "Boolean" and not bool(val):
-            # fmpy's SSP runner sets every Boolean of a parameter set to true (it tests the literal
-            # "false" against 0.0); a false one is left to the FMU's default, which export_ssp has
-            # checked to be false
-            continue
         p = SubElement(params, _q("ssv", "Parameter"), {"name": prefix + var})
         _ssv_value(p, table[var].type, val)
     return ps
@@ -198,6 +193,11 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
         for var, val in sorted(values[comp].items()):
             typ = tables[comp][var].type
             if typ == "String" and not ssv_strings:
+                continue
+            if typ == "Boolean" and not bool(val):
+                # fmpy's SSP runner sets every Boolean of its parameter set to true (it tests the
+                # literal "false" against 0.0): a false one is left to the FMU's default, checked above
+                # to be false
                 continue
             p = SubElement(params, _q("ssv", "Parameter"), {"name": f"{comp}.{var}"})
             _ssv_value(p, typ, val)
