@@ -14,7 +14,11 @@ re-recorded when export-ssp began to choose the explicit pairing from the loop g
 now export the tendon-motion pairing: docs/coupling.md); the runs were left unchanged. The quick
 reproduction's ``results.json`` was re-recorded when a run from an initial offset began to start
 with the tendon's static lateral pull as the hinge force (its free vibrations' Newton stops
-elsewhere inside its tolerance: up to 7e-5 of a near-zero mean).
+elsewhere inside its tolerance: up to 7e-5 of a near-zero mean). All were re-recorded when the hull
+took the paper's reading of its added mass (on the full section: docs/model-decisions.md), Gauss
+strips, the exact wet volume with faces across the surface, and the face columns in the time series;
+the SSP files also for the new hull parameters (added_mass an Integer, stop_on_submergence,
+strip_rule, max_pitch 1.4) and the flat SSV without false Booleans (fmpy's SSP runner sets them true).
 """
 from __future__ import annotations
 
