@@ -241,3 +241,15 @@ def test_the_cli_refuses_ea_with_the_beam(tmp_path):
     assert r.returncode == 2
     assert "tendon.EA = 4000000000.0 is not used" in r.stderr and "'beam'" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("key,value,hint", [("CA_body", 0.0, 'added_mass = "none"'),
+                                            ("inertia_volume_scaling", True, '"scaled"')])
+def test_retired_hull_keys_are_refused_with_a_hint(tmp_path, key, value, hint):
+    """A scenario of an earlier version that sets the replaced added-mass keys is refused in one line
+    that says what replaced them."""
+    f = tmp_path / "old.toml"
+    f.write_text(f"[hull]\n{key} = {str(value).lower()}\n")
+    with pytest.raises(ScenarioError, match=f"hull.{key} was replaced by hull.added_mass") as err:
+        load_scenario(str(f))
+    assert hint in str(err.value) and "\n" not in str(err.value)
