@@ -127,12 +127,13 @@ def _cmd_modes(args) -> int:
     print(f"{sc.name}, {res.tendon_model} tendon: static equilibrium pitch {res.equilibrium_pitch_rad:.4f} rad, "
           f"top tension {res.equilibrium_tension_N:.4g} N"
           + (f", hinge offset {res.equilibrium_offset_m:.4g} m (current)" if res.equilibrium_offset_m else ""))
-    print(f"{'mode':>4} {'f [Hz]':>10} {'period [s]':>10}  {'kind':15} {'energy: tendon':>14} {'hull surge':>10} "
-          f"{'hull pitch':>10}")
     shown = res.modes if args.all else res.modes[:args.n]
+    heave = any(m.heave_energy > 0 for m in res.modes)
+    print(f"{'mode':>4} {'f [Hz]':>10} {'period [s]':>10}  {'kind':15} {'energy: tendon':>14} {'hull surge':>10} "
+          f"{'hull pitch':>10}" + (f" {'hull heave':>10}" if heave else ""))
     for i, m in enumerate(shown, start=1):
         print(f"{i:4d} {m.frequency_hz:10.5f} {1 / m.frequency_hz:10.3f}  {m.label:15} {m.tendon_energy:14.3f} "
-              f"{m.hull_surge_energy:10.3f} {m.pitch_energy:10.3f}")
+              f"{m.hull_surge_energy:10.3f} {m.pitch_energy:10.3f}" + (f" {m.heave_energy:10.3f}" if heave else ""))
     print(f"pendulum surge: {res.dominant('surge').frequency_hz:.5f} Hz; "
           f"hull pitch: {res.dominant('pitch').frequency_hz:.5g} Hz")
     if args.json:

@@ -61,3 +61,58 @@ def test_nodes_lie_on_the_chord():
     s.place(20.0, 5.0e7)
     np.testing.assert_allclose(s.v / s.node_heights(), 20.0 / s.top_position[0], rtol=1e-14)
     assert s.displacement_at(282.0) == pytest.approx(282.0 * 20.0 / s.top_position[0], rel=1e-14)
+
+
+# ------------------------------------------------------------------ the elastic spring's rest state
+EA = 4.0e9      # N: the paper's tendon section in steel is 4.1e9
+
+
+def test_the_elastic_springs_rest_state_is_consistent_and_its_modes_match_closed_forms():
+    """``tendon.length`` is the spring's unstretched length: at rest the hinge sits where the chord
+    l (1 + T / EA) carries the tension T the hull pulls with at that height (no jump at the start). About
+    that state the modes are, independently of the kernels' differentiation: heave at
+    sqrt((EA / l + rho g f_V A) / M) for the upright Case 1 (no vertical added mass on the upright
+    column), and the pendulum surge and pitch from the 2 x 2 problem of the hull's mass matrix (its
+    added mass on the full section) with stiffness diag(T / X, k_phi(X)); each within 0.5 %."""
+    import math
+
+    from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
+    from orchestrator.app.scenario import load_scenario
+    from orchestrator.reference.modes import natural_modes, spring_rest_height
+    sc = load_scenario("case1").with_overrides({"tendon": {"model": "spring", "EA": EA}})
+    hp = sc.hull_properties()
+    X = spring_rest_height(hp, 470.0, EA)
+    T = stable_equilibrium(hp, X).tension
+    assert X == pytest.approx(470.0 * (1 + T / EA), rel=1e-12)
+    res = natural_modes(sc, 10)
+    assert res.equilibrium_tension_N == pytest.approx(T, rel=1e-12)
+    heave = next(m for m in res.modes if m.label == "hull heave")
+    k = EA / 470.0 + hp.water_density * hp.g * hp.volume_factor * hp.section_area
+    assert heave.frequency_hz == pytest.approx(math.sqrt(k / hp.mass) / (2 * math.pi), rel=5e-3)
+    L, ma, a = 500.0 - X, hp.added_mass_per_length, hp.cm_height
+    M = np.array([[hp.mass + ma * L, hp.mass * a + ma * L * L / 2],
+                  [hp.mass * a + ma * L * L / 2, hp.inertia_hinge + ma * L ** 3 / 3]])
+    K = np.diag([T / X, pitch_stiffness(hp, X)])
+    w = np.sqrt(np.sort(np.real(np.linalg.eigvals(np.linalg.solve(M, K))))) / (2 * math.pi)
+    assert res.dominant("surge").frequency_hz == pytest.approx(w[0], rel=5e-3)
+    assert res.dominant("pitch").frequency_hz == pytest.approx(w[1], rel=5e-3)
+    labels = [m.label for m in res.modes]
+    assert labels.count("hull heave") == 1 and labels.count("pendulum surge") == 1
+
+
+@pytest.mark.slow
+def test_a_calm_run_on_the_elastic_spring_holds_its_rest_state(built_fmus, tmp_path):
+    """60 s in still water from rest on the elastic spring (EA = 4e9 N): the tension and the hinge height
+    stay where they started to 1e-6 (the previous start took the unstretched length as the chord and
+    rang: 42.05 -> 45.6 -> 44.0 MN in the first second)."""
+    from orchestrator.app.runner import run_scenario
+    from orchestrator.app.scenario import load_scenario
+    sc = load_scenario("case1").with_overrides({"tendon": {"model": "spring", "EA": EA},
+                                                "run": {"forcing": "none", "duration": 60.0}})
+    res = run_scenario(sc, tmp_path / "ea", fmu_dir=built_fmus["waves"].parent, progress=False)
+    assert res.status == "completed", res.message
+    d = np.genfromtxt(tmp_path / "ea" / "timeseries.csv", delimiter=",", names=True)
+    T, x = d["top_tension_N"], d["hull_heave_m"]
+    assert np.max(np.abs(T - T[0])) <= 1e-6 * T[0]
+    assert np.max(np.abs(x - x[0])) <= 1e-6 * 470.0
+    assert T[0] < 5.0e7 and x[0] > 5.0                 # stretched: the hull rose and lost buoyancy

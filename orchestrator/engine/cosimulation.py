@@ -29,7 +29,7 @@ import numpy as np
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
 from orchestrator.engine.coupling import (JACOBI, JACOBI_SCHEMES, choose_pairing, choose_scheme, make_algorithm,
                                           scheme_class)
-from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, static_state
+from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, rest_state
 from orchestrator.engine.observers import (FaceCrossingObserver, ProgressObserver, TendonShapeObserver,
                                            TimeSeriesObserver)
 from orchestrator.engine.outputs import Sample, columns
@@ -72,7 +72,7 @@ class FmuSystem:
             for name in ("waves", "hull", "tendon"):
                 self.slaves[name] = Slave(self.paths[name], name)
             self.sizes = check_interfaces(self.slaves, self.paths)
-            tension, lateral_mass = static_state(self.paths["hull"], sc, sc["tendon"]["length"])
+            tension, lateral_mass, _ = rest_state(self.paths["hull"], sc)
             # the explicit exchange's loop gain of each pairing ({pairing: gain}); None for the others
             self.jacobi_gains = None
             if run["coupling"] == JACOBI or run["coupling"] in JACOBI_SCHEMES:

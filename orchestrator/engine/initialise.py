@@ -16,7 +16,7 @@ from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCI
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
 
-__all__ = ["static_state", "static_tension", "initialise_system", "explicit_loop_gains"]
+__all__ = ["static_state", "static_tension", "rest_state", "initialise_system", "explicit_loop_gains"]
 
 
 def _hull_parameters(sc) -> dict:
@@ -37,6 +37,29 @@ def static_state(hull_fmu, sc, height: float) -> tuple[float, float]:
         return out["tension_demand"], out["lateral_mass"]
     finally:
         probe.close()
+
+
+def rest_state(hull_fmu, sc) -> tuple[float, float, float]:
+    """(top tension [N], lateral mass [kg], hinge height [m]) of the system at rest. The inextensible
+    tendons hold the hinge at ``tendon.length``; the spring with ``EA > 0`` stretches under the tension
+    it carries, its ``tendon.length`` being the unstretched one: the hinge sits where the chord
+    l (1 + T / EA) and the hull's tension T at that height agree (a fixed point, by secant steps on
+    the hull FMU's static probe; the map contracts: dT/dX l / EA is 0.2 for Case 1 at EA = 4e9 N)."""
+    t = sc["tendon"]
+    l, EA = float(t["length"]), float(t["EA"]) if t["model"] == "spring" else 0.0
+    T, m = static_state(hull_fmu, sc, l)
+    if EA <= 0.0:
+        return T, m, l
+    x0, g0 = l, l * (1 + T / EA) - l
+    x1 = l * (1 + T / EA)
+    for _ in range(30):
+        T, m = static_state(hull_fmu, sc, x1)
+        g1 = l * (1 + T / EA) - x1
+        if abs(g1) <= 1e-12 * l:
+            return T, m, x1
+        x0, x1, g0 = x1, x1 - g1 * (x1 - x0) / (g1 - g0), g1
+    raise ValueError(f"no rest state of the spring (tendon.EA = {EA:g} N) found in 30 secant steps: chord "
+                     f"{x1:.6g} m against {l * (1 + T / EA):.6g} m")
 
 
 def static_tension(hull_fmu, sc, height: float) -> float:

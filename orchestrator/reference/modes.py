@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+from scipy.optimize import brentq
 
 from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
@@ -44,8 +45,9 @@ class Mode:
 
     The energy split: of the mode's kinetic energy, the share in the tendon's own lateral motion
     (``tendon_energy``) and the hull's (the rest), the hull's divided between its pitch about the
-    hinge (``pitch_energy``) and its translation with the hinge (``hull_surge_energy``) in proportion
-    to M_phiphi phi'^2 and M_YY Y'^2. ``label`` follows from it (see :func:`_label`)."""
+    hinge (``pitch_energy``), its translation with the hinge (``hull_surge_energy``) and, on the
+    elastic spring, its heave (``heave_energy``) in proportion to M_phiphi phi'^2, M_YY Y'^2 and
+    M_XX X'^2. ``label`` follows from it (see :func:`_label`)."""
     frequency_hz: float
     shape: np.ndarray
     pitch: float
@@ -56,6 +58,7 @@ class Mode:
     tendon_energy: float = 0.0
     pitch_energy: float = 0.0
     hull_surge_energy: float = 0.0
+    heave_energy: float = 0.0          # the hull's vertical motion (the elastic spring's; 0 otherwise)
     label: str = ""
 
     def as_dict(self) -> dict:
@@ -103,17 +106,22 @@ def _label(modes: list[Mode]) -> None:
     """Name each mode by what moves. ``hull pitch``: the mode with the largest share of its kinetic
     energy in the hull's pitch, when that share is above a third (a hull has one pitch; where the
     pitch shares its frequency with a tendon mode the energy spreads, and no mode takes the name).
-    ``pendulum surge``: the lowest mode whose energy is mostly the hull's translation, or (a light hull)
+    ``hull heave`` (the elastic spring's): the mode with the largest share in the hull's heave, above a
+    third. ``pendulum surge``: the lowest mode whose energy is mostly the hull's translation, or (a light hull)
     whose tendon swings without a node to a top that moves most. Else ``tendon n``, n counting these in
     frequency: the tendon's own modes, near the pinned-pinned string's n f_1."""
     ip = max(range(len(modes)), key=lambda i: modes[i].pitch_energy) if modes else -1
     pitch = ip if ip >= 0 and modes[ip].pitch_energy > 1 / 3 else -1
-    pend = next((i for i, m in enumerate(modes) if i != pitch and (
+    ih = max(range(len(modes)), key=lambda i: modes[i].heave_energy) if modes else -1
+    heave = ih if ih >= 0 and ih != pitch and modes[ih].heave_energy > 1 / 3 else -1
+    pend = next((i for i, m in enumerate(modes) if i not in (pitch, heave) and (
         m.hull_surge_energy >= 0.5 or (m.tendon_nodes_crossings == 0 and abs(m.top_surge) >= 0.999))), -1)
     n = 0
     for i, m in enumerate(modes):
         if i == pitch:
             m.label = "hull pitch"
+        elif i == heave:
+            m.label = "hull heave"
         elif i == pend:
             m.label = "pendulum surge"
         else:
@@ -121,7 +129,8 @@ def _label(modes: list[Mode]) -> None:
             m.label = f"tendon {n}"
 
 
-def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, tendon_mass, hull_mass):
+def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, tendon_mass, hull_mass,
+           heave_index=None):
     """The modes of ``K x = w^2 M x``. ``tendon_mass``: the tendon's own lateral masses on the ``lateral``
     unknowns [kg] (zeros for the massless spring); ``hull_mass``: the hull's 3 x 3 mass matrix of
     (X, Y, phi) at the equilibrium, for the energy split."""
@@ -145,6 +154,8 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
         v = vecs[lateral, i]
         # scaled by the largest lateral displacement; a mode without one (pure pitch) by its pitch
         scale = np.max(np.abs(v)) if np.max(np.abs(v)) > 1e-9 * np.max(np.abs(vecs[:, i])) else abs(vecs[pitch_index, i])
+        if not scale > 1e-12 * np.max(np.abs(vecs[:, i])):
+            scale = float(np.max(np.abs(vecs[:, i])))      # a pure heave: neither lateral motion nor pitch
         v = v / scale
         sign = 1.0 if v[np.argmax(np.abs(v))] >= 0 else -1.0
         v = sign * v
@@ -155,7 +166,9 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
         tendon = float(np.sum(tendon_mass * x[lateral] ** 2)) / total
         y, ph = x[top_index], x[pitch_index]
         ep, ey = hull_mass[2, 2] * ph * ph, hull_mass[1, 1] * y * y
-        pitch_share = float(ep / (ep + ey)) if ep + ey > 0 else 0.0
+        eh = hull_mass[0, 0] * x[heave_index] ** 2 if heave_index is not None else 0.0
+        pitch_share = float(ep / (ep + ey + eh)) if ep + ey + eh > 0 else 0.0
+        heave_share = float(eh / (ep + ey + eh)) if ep + ey + eh > 0 else 0.0
         out.modes.append(Mode(frequency_hz=math.sqrt(w2[i]) / (2 * math.pi), shape=v,
                               pitch=float(sign * vecs[pitch_index, i] / scale),
                               top_surge=float(v[-1]),
@@ -163,7 +176,8 @@ def _solve(M, K, lateral, top_index, pitch_index, heights, n_modes, model, eq, t
                               surge_participation=float(surge_terms[i]),
                               pitch_participation=float(pitch_terms[i]),
                               tendon_energy=tendon, pitch_energy=(1 - tendon) * pitch_share,
-                              hull_surge_energy=(1 - tendon) * (1 - pitch_share)))
+                              hull_surge_energy=(1 - tendon) * (1 - pitch_share - heave_share),
+                              heave_energy=(1 - tendon) * heave_share))
     _label(out.modes)
     out.all_modes = list(out.modes)
     del out.modes[n_modes:]
@@ -207,12 +221,25 @@ def _beam_modes(sc, n_modes: int) -> ModalAnalysis:
     return res
 
 
+def spring_rest_height(hp, length: float, EA: float) -> float:
+    """The hinge height [m] at rest on the spring of unstretched ``length`` [m] and axial stiffness ``EA``
+    [N] (0: inextensible): where the chord ``length (1 + T / EA)`` and the hull's tension T at that height
+    agree (the rule of the co-simulation's start, ``orchestrator.engine.initialise.rest_state``)."""
+    if EA <= 0.0:
+        return float(length)
+    def gap(x):
+        return length * (1.0 + stable_equilibrium(hp, x).tension / EA) - x
+    hi = length * (1.0 + stable_equilibrium(hp, length).tension / EA)
+    return float(brentq(gap, length, hi, xtol=1e-12, rtol=1e-15)) if gap(hi) < 0 else float(hi)
+
+
 def _spring_modes(sc, n_modes: int) -> ModalAnalysis:
     tp = sc.beam_properties()
     hp = sc.hull_properties()
     EA = float(sc["tendon"]["EA"])
-    eq = stable_equilibrium(hp, tp.length)
-    L = tp.length * (1 + eq.tension / EA) if EA > 0 else tp.length
+    # about the consistent rest state: the stretched chord carrying the tension the hull pulls with there
+    L = spring_rest_height(hp, tp.length, EA)
+    eq = stable_equilibrium(hp, L)
     hull = RigidHull(hp, L, 0.0, eq.pitch, hinge="free")
     q0 = np.array([L, 0.0, eq.pitch])
     still = StripKinematics.still(hp.n_strips)
@@ -231,8 +258,9 @@ def _spring_modes(sc, n_modes: int) -> ModalAnalysis:
     top = dofs.index(1)
     # the straight link's lateral displacement is linear in height: reported at the beam's node heights
     heights = tp.length / tp.n_segments * np.arange(1, tp.n_segments + 1)
-    res = _solve(M, K, np.array([top]), top, dofs.index(2), heights, n_modes, "spring", eq, np.zeros(1), Mh)
-    for mode in res.modes:
+    res = _solve(M, K, np.array([top]), top, dofs.index(2), heights, n_modes, "spring", eq, np.zeros(1), Mh,
+                 heave_index=0 if EA > 0 else None)
+    for mode in res.all_modes:
         mode.shape = mode.top_surge * heights / heights[-1]
         mode.tendon_nodes_crossings = 0
     return res
