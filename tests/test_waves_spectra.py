@@ -103,8 +103,11 @@ def test_bad_parameters_name_parameter_value_and_range(kwargs, name):
 
 
 def test_bad_hs_refused():
-    with pytest.raises(ParameterError, match=r"Hs = -1.0 m is out of range: allowed \(0, inf\)"):
+    """Hs = 0 is calm water (no spectrum); a spectrum takes 1 mm and more (below, Hs^2 underflows)."""
+    with pytest.raises(ParameterError, match=r"Hs = -1.0 m is out of range: allowed \[0.001, inf\)"):
         PiersonMoskowitz(-1.0)
+    with pytest.raises(ParameterError, match=r"Hs = 6e-219 m is out of range"):
+        PiersonMoskowitz(6e-219)
 
 
 def test_the_dnv_default_gamma_follows_its_three_branches_continuously():
