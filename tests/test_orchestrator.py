@@ -57,23 +57,26 @@ def rel_rms_error(a, ref):
 CASES = [("case1", 9.0), ("case2", 2.0)]   # Case 2 at Hs 2 m lasts in every seed; at 9 m seed 1 goes slack (docs)
 
 
+def reference_surge_pitch(case, Hs, duration, dt):
+    """Monolithic hull surge and pitch every 0.1 s from 0.1 s."""
+    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration}})
+    m = MonolithicTLP.from_scenario(sc, dt=dt)
+    every = int(round(0.1 / dt))
+    out = []
+    for k in range(int(round(duration / dt))):
+        m.step()
+        if (k + 1) % every == 0:
+            o = m.sample()
+            out.append((o.hinge_y, o.pitch))
+    return np.array(out)
+
+
 @functools.lru_cache(maxsize=None)
 def richardson_reference(case, Hs, duration):
     """Monolithic hull surge and pitch every 0.1 s, Richardson-extrapolated from 0.005 s and 0.0025 s
     (trapezoidal rule: second order). The 0.005 s run alone is 0.14 % from it for Case 2, which
     would be a floor under the co-simulation's error at small H."""
-    out = []
-    for dt in (0.005, 0.0025):
-        sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration}})
-        m = MonolithicTLP.from_scenario(sc, dt=dt)
-        every = int(round(0.1 / dt))
-        y = []
-        for k in range(int(round(duration / dt))):
-            m.step()
-            if (k + 1) % every == 0:
-                o = m.sample()
-                y.append((o.hinge_y, o.pitch))
-        out.append(np.array(y))
+    out = [reference_surge_pitch(case, Hs, duration, dt) for dt in (0.005, 0.0025)]
     return (4 * out[1] - out[0]) / 3
 
 
@@ -109,20 +112,6 @@ def test_cosimulation_converges_to_monolithic_as_macro_step_shrinks(case, Hs, fm
     # the 1 % goal at the default step: met by Case 2 (0.3 %); Case 1, whose pitch now resonates in the
     # wave band (0.12 Hz with the added mass on the full section), misses it at 1.14 % (docs/coupling.md)
     assert errs[1] < (0.015 if case == "case1" else 0.01)
-
-
-def reference_surge_pitch(case, Hs, duration, dt):
-    """Monolithic hull surge and pitch every 0.1 s from 0.1 s."""
-    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration}})
-    m = MonolithicTLP.from_scenario(sc, dt=dt)
-    every = int(round(0.1 / dt))
-    out = []
-    for k in range(int(round(duration / dt))):
-        m.step()
-        if (k + 1) % every == 0:
-            o = m.sample()
-            out.append((o.hinge_y, o.pitch))
-    return np.array(out)
 
 
 @pytest.mark.slow

@@ -27,7 +27,7 @@ from fmus.common.morison import morison_constants as _morison_constants, morison
 from fmus.hull.properties import HullProperties
 from fmus.common.fluid_kinematics import FluidKinematics
 
-__all__ = ["StripKinematics", "STRIP_RULES", "strip_rule", "strip_stations", "strip_positions", "strip_centres", "column_loads",
+__all__ = ["StripKinematics", "STRIP_RULES", "strip_rule", "strip_positions", "strip_centres", "column_loads",
            "column_loads_kernel", "morison_constants"]
 
 
@@ -52,13 +52,6 @@ def strip_rule(n: int, rule: str = "gauss"):
         raise ValueError(f"strip rule {rule!r}: choose one of {', '.join(STRIP_RULES)}")
     x.flags.writeable = w.flags.writeable = False
     return x, w
-
-
-def strip_stations(n: int, submerged_length: float, rule: str = "gauss"):
-    """Axial coordinates of the strip points [m] and the strips' lengths (the rule's weights) [m]."""
-    x, w = strip_rule(n, rule)
-    L = max(submerged_length, 0.0)
-    return x * L, w * L
 
 
 @kernel

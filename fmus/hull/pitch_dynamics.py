@@ -82,8 +82,8 @@ __all__ = ["RigidHull", "SeaAtHull", "hull_forces", "hull_mass", "hull_step", "k
 
 
 # layout of the parameter vector the kernels take (kernel_parameters)
-_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _DIAM, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH, _LUMPED, _STRICT = range(16)
-_RULE = 16      # then the strips' points and weights (n_strips each), as fractions of the wet length
+_M, _A, _JH, _G, _DEPTH, _RGFA, _RAD, _KD, _KI, _MA, _ALPHA, _LENGTH, _MAXPITCH, _LUMPED, _STRICT = range(15)
+_RULE = 15      # then the strips' points and weights (n_strips each), as fractions of the wet length
 
 
 def kernel_parameters(p: HullProperties) -> np.ndarray:
@@ -91,7 +91,7 @@ def kernel_parameters(p: HullProperties) -> np.ndarray:
     kd, ki = morison_constants(p)
     xs, ws = strip_rule(p.n_strips, p.strip_rule)
     return np.concatenate([[p.mass, p.cm_height, p.inertia_hinge, p.g, p.water_depth,
-                     p.water_density * p.g * p.volume_factor * p.section_area, p.radius, p.outer_diameter,
+                     p.water_density * p.g * p.volume_factor * p.section_area, p.radius,
                      kd, ki, p.added_mass_per_length, p.hht_alpha, p.length, p.max_pitch,
                      1.0 if p.added_mass == "lumped" else 0.0, 1.0 if p.stop_on_submergence else 0.0], xs, ws])
 
