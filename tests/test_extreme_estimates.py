@@ -32,7 +32,7 @@ def spectrum(f):
 def records(n, T, rng, mean=3.0):
     N = int(round(T / DT))
     f = np.fft.rfftfreq(N, DT)
-    a = np.sqrt(spectrum(f) * f[1] / 2) * N
+    a = np.sqrt(spectrum(f) * f[1]) * N / 2        # each bin holds S df of the variance (E|X|^2 = N^2 S df / 2)
     X = (rng.normal(size=(n, f.size)) + 1j * rng.normal(size=(n, f.size))) * a
     return mean + np.fft.irfft(X, n=N, axis=1)
 

@@ -25,10 +25,10 @@ import numpy as np
 
 from orchestrator.analysis.block_maxima import gev_fit, gev_mpm
 from orchestrator.analysis.extremes import MAX_EXTRAPOLATION, MIN_MAXIMA, gumbel_fit, mpm_interval
-from orchestrator.analysis.peaks_over_threshold import MIN_EXCEEDANCES, pot_mpm
+from orchestrator.analysis.peaks_over_threshold import MIN_EXCEEDANCES, POT_QUANTILE, pot_mpm
 from orchestrator.analysis.spectral_extremes import rice_mpm_ensemble
 
-__all__ = ["METHODS", "extreme_estimates", "exceedance_laws"]
+__all__ = ["METHODS", "extreme_estimates", "exceedance_laws", "lead_estimate"]
 
 METHODS = ("runs", "blocks", "pot", "rice")
 
@@ -42,6 +42,32 @@ def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
     if n_censored:
         parts.append(f"{n_censored} censored")
     return " ".join(parts)
+
+
+def _why_not_fitted(fit: dict, what: str, hint: str) -> str:
+    """Why a Gumbel or GEV fit gave no estimate ("" when it did)."""
+    if math.isfinite(fit["loc"]):
+        return ""
+    n, nc = fit["n"], fit["n_censored"]
+    if n < MIN_MAXIMA:
+        return f"too few {what}: {n}, {MIN_MAXIMA} needed ({hint})"
+    if n - nc < 2:
+        return f"too few uncensored {what}: {n - nc} of {n} (the others failed), 2 needed"
+    return f"the {n} {what} are all equal"
+
+
+def _why_no_pot(pot: dict, n_peaks: int, n_records: int) -> str:
+    """Why peaks over threshold gave no estimate ("" when it did), naming the narrow-band case in which
+    declustering by cycles leaves too few peaks."""
+    if math.isfinite(pot["xi"]):
+        return ""
+    per = n_peaks / n_records if n_records else 0.0
+    text = (f"too few exceedances: {pot['n_exceed']} of {n_peaks} declustered peaks above the threshold, "
+            f"{MIN_EXCEEDANCES} needed")
+    if n_peaks * (1.0 - POT_QUANTILE) < MIN_EXCEEDANCES:
+        text += (f"; {per:.1f} cycles per record: a slow narrow-band response, whose cycles are too few to "
+                 f"decluster into enough peaks (use runs, or longer records)")
+    return text
 
 
 def _pooled(samples: list[dict], key: str, last_flag: str):
@@ -71,8 +97,9 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
         return {}
     sign = samples[0]["sign"]
     completed = [not s["maximum_censored"] for s in samples] if completed is None else list(completed)
-    window = float(np.median([s["window_s"] for s, ok in zip(samples, completed) if ok])) if any(completed) \
-        else float(np.median([s["window_s"] for s in samples]))
+    full = [s["window_s"] for s, ok in zip(samples, completed) if ok and s["window_s"] > 0]
+    some = [s["window_s"] for s in samples if s["window_s"] > 0]
+    window = float(np.median(full or some)) if (full or some) else math.nan
     block = float(samples[0]["block_s"])
     out: dict = {"window_s": window, "block_s": block}
 
@@ -85,7 +112,8 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     maxima = np.array([s["maximum"] for s in samples], float)
     mcens = np.array([s["maximum_censored"] for s in samples], bool)
     fit = gumbel_fit(maxima, mcens)
-    out.update(runs_n=fit["n"], runs_n_censored=fit["n_censored"], runs_loc=fit["loc"], runs_scale=fit["scale"])
+    out.update(runs_n=fit["n"], runs_n_censored=fit["n_censored"], runs_loc=fit["loc"], runs_scale=fit["scale"],
+               runs_reason=_why_not_fitted(fit, "run maxima", f"one per run; give more seeds"))
     for D in durations:
         e = mpm_interval(maxima, D / window, level, mcens)
         put("runs", D, e["mpm"], e["ci_lo"], e["ci_hi"], e["ratio"], _flag(e["ratio"], e["n"], MIN_MAXIMA, e["n_censored"]))
@@ -93,7 +121,9 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     bx, bc = _pooled(samples, "blocks", "blocks_censored_last")
     fit = gev_fit(bx, bc)
     out.update(blocks_n=fit["n"], blocks_n_censored=fit["n_censored"], blocks_loc=fit["loc"],
-               blocks_scale=fit["scale"], blocks_xi=fit["xi"])
+               blocks_scale=fit["scale"], blocks_xi=fit["xi"],
+               blocks_reason=_why_not_fitted(fit, "block maxima", f"blocks of {block:g} s in windows of {window:g} s; "
+                                             "give a shorter --block, longer runs or more seeds"))
     for D in durations:
         e = gev_mpm(bx, D / block, level, bc, fit=fit)
         put("blocks", D, e["mpm"], e["ci_lo"], e["ci_hi"], e["ratio"],
@@ -103,7 +133,7 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     total = float(sum(s["window_s"] for s in samples))
     pot = pot_mpm(px, durations, total, pc, level)
     out.update(pot_threshold=pot["threshold"], pot_n_exceed=pot["n_exceed"], pot_sigma=pot["sigma"],
-               pot_xi=pot["xi"], pot_rate_per_s=pot["rate_per_s"])
+               pot_xi=pot["xi"], pot_rate_per_s=pot["rate_per_s"], pot_reason=_why_no_pot(pot, px.size, len(samples)))
     for D in durations:
         mpm, lo, hi = pot["levels"][D]
         ratio = D / total if total > 0 else math.nan
@@ -116,9 +146,31 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
                rice_tz_s=float(np.mean(tzs)) if ok else math.nan)
     for D in durations:
         mpm, lo, hi, n = rice_mpm_ensemble(means, stds, tzs, D, level)
-        put("rice", D, mpm, lo, hi, D / window, "" if n >= 2 else "too few records")
+        ratio = D / window
+        flag = " ".join((["extrapolated"] if ratio > MAX_EXTRAPOLATION else []) + ([] if n >= 2 else ["too few records"]))
+        put("rice", D, mpm, lo, hi, ratio, flag)
         out["rice_n"] = n
+    out["rice_reason"] = ("" if out.get("rice_n", 0) >= 2 else
+                          f"too few completed records with moments: {out.get('rice_n', 0)}, 2 needed for its interval")
     return out
+
+
+def lead_estimate(est: dict, D: float, sign: float, methods) -> dict:
+    """The estimate a summary leads with over ``D`` [s]: of ``methods`` (those the validation against long
+    runs supports for this extreme), the most conservative finite one, the largest MPM of a maximum and
+    the least of a minimum (``sign`` -1), with its interval and its method; NaN and an empty method when
+    none of them gave a value."""
+    best = None
+    for m in methods:
+        k = f"{m}_mpm_{D:g}s"
+        v = est.get(k, math.nan)
+        if math.isfinite(v) and (best is None or sign * v > sign * est[f"{best}_mpm_{D:g}s"]):
+            best = m
+    if best is None:
+        return {"method": "", "mpm": math.nan, "ci_lo": math.nan, "ci_hi": math.nan, "flag": ""}
+    k = f"{best}_mpm_{D:g}s"
+    return {"method": best, "mpm": est[k], "ci_lo": est[f"{k}_ci_lo"], "ci_hi": est[f"{k}_ci_hi"],
+            "flag": est.get(f"{k}_flag", "")}
 
 
 def exceedance_laws(est: dict, block_s: float, x) -> dict:

@@ -18,7 +18,7 @@ import numpy as np
 
 from orchestrator.analysis.peaks_over_threshold import cycle_peaks
 
-__all__ = ["extreme_sample", "block_length", "BLOCK_PERIODS", "MIN_BLOCK_S"]
+__all__ = ["extreme_sample", "censored_at_failure", "block_length", "BLOCK_PERIODS", "MIN_BLOCK_S"]
 
 BLOCK_PERIODS = 2.5
 """Blocks span this many periods of the slowest mode, so that neighbouring blocks' maxima are nearly
@@ -65,3 +65,15 @@ def extreme_sample(x, dt: float, block_s: float, failed: bool = False, sign: flo
     out["peaks"] = [float(p) for p in peaks]
     out["peaks_censored_last"] = bool(cens and peaks.size > 0)
     return out
+
+
+def censored_at_failure(value: float, block_s: float, sign: float = 1.0) -> dict:
+    """The extreme-value data of a record that failed before its analysed window began: one censored
+    observation, ``sign * value`` (the response when the run failed), as its maximum, its one block and
+    its one cycle peak. Its maximum over the window would have passed the value it failed at (a slack
+    tendon's tension, a flooded hull's surge), so it enters every likelihood as a lower bound instead of
+    being dropped; its moments are unknown (NaN), so Rice leaves it out."""
+    v = float(sign * value)
+    return {"sign": float(sign), "window_s": 0.0, "block_s": float(block_s), "maximum": v, "maximum_censored": True,
+            "blocks": [v], "blocks_censored_last": True, "peaks": [v], "peaks_censored_last": True,
+            "mean": math.nan, "std": math.nan, "tz_s": math.nan, "before_window": True}

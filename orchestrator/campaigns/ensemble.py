@@ -37,8 +37,8 @@ import numpy as np
 from scipy import stats as sstats
 
 from orchestrator.app.atomic import atomic_write
-from orchestrator.analysis.extreme_estimates import extreme_estimates
-from orchestrator.analysis.extreme_samples import block_length, extreme_sample
+from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, lead_estimate
+from orchestrator.analysis.extreme_samples import block_length, censored_at_failure, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
 from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
 from orchestrator.engine.outputs import probe_column
@@ -52,12 +52,16 @@ RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top
              (None, "tendon_probe_m")]
 SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
                     "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m",
-                    "tension_fatigue_damage_per_year"]
+                    "tension_fatigue_damage_per_year", "tension_fatigue_life_years", "failed_before_cut"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
 # the extremes estimated across realisations: name, column, sign (-1: a minimum), unit
 EXTREMES = [("surge_max", "hull_surge_m", 1.0, "m"), ("tension_max", "top_tension_N", 1.0, "N"),
             ("tension_min", "top_tension_N", -1.0, "N")]
+# the methods the validation against 3-hour runs supports for each extreme (docs/ensembles.md,
+# benchmarks/bench_extremes_validation.py); a summary leads with the most conservative of them
+VALIDATED_METHODS = {"surge_max": ("runs", "blocks", "pot"), "tension_max": ("runs", "blocks", "pot", "rice"),
+                     "tension_min": ("runs",)}
 # the responses whose ensemble-averaged PSD is reported
 PSD_RESPONSES = [("hull_surge_m", "surge_m", "m"), ("hull_pitch_rad", "pitch_rad", "rad"),
                  ("top_tension_N", "tension_N", "N")]
@@ -168,12 +172,15 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
             row[f"{n}_{s}"] = math.nan
     row["tension_fatigue_damage_per_year"] = math.nan
+    row["tension_fatigue_life_years"] = math.nan
+    row["failed_before_cut"] = False
     path = run_dir / "timeseries.csv"
     if path.is_file():
         d = np.genfromtxt(path, delimiter=",", names=True)
-        if d.size >= 8:
+        d = np.atleast_1d(d)
+        if d.size >= 1:
             sel = d["time_s"] >= transient
-            if np.count_nonzero(sel) >= 8:
+            if d.size >= 8 and np.count_nonzero(sel) >= 8:
                 dt = float(np.median(np.diff(d["time_s"])))
                 row["window_s"] = float(d["time_s"][sel][-1] - d["time_s"][sel][0])
                 for col, n in RESPONSES:
@@ -185,6 +192,15 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                     row["extremes"][name] = extreme_sample(d[col][sel], dt, float(analysis["block_s"]),
                                                            failed=res.status == "failed", sign=sign)
                 row["tension_fatigue_damage_per_year"] = _axial_damage(sc, d["top_tension_N"][sel], row["window_s"])
+                if math.isfinite(row["tension_fatigue_damage_per_year"]) and row["tension_fatigue_damage_per_year"] > 0:
+                    row["tension_fatigue_life_years"] = 1.0 / row["tension_fatigue_damage_per_year"]
+            elif res.status == "failed" and d.size >= 1:
+                # failed before the cut: each extreme over the window would have passed the value the run
+                # had at its failure, so that value enters as a censored observation (never dropped)
+                row["failed_before_cut"] = True
+                for name, col, sign, _unit in EXTREMES:
+                    row["extremes"][name] = censored_at_failure(float(np.atleast_1d(d[col])[-1]), float(analysis["block_s"]),
+                                                                sign=sign)
     return row
 
 
@@ -248,7 +264,7 @@ def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
 def _unit_suffix(key: str, unit: str) -> str:
     """The unit of an ``extreme_estimates`` key: levels carry the response's unit, counts, ratios, shapes
     and flags none."""
-    if key.endswith(("_extrapolation", "_flag", "_n", "_n_censored", "_xi", "_n_exceed")):
+    if key.endswith(("_extrapolation", "_flag", "_n", "_n_censored", "_xi", "_n_exceed", "_reason", "_method")):
         return key
     if key.endswith("_rate_per_s") or key.endswith("_s"):
         return key
@@ -276,14 +292,27 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
         for _, n in RESPONSES:
             m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
             g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
-        m, lo, hi = _ci_mean([r.get("tension_fatigue_damage_per_year", math.nan) for r in ok], level)
+        # fatigue from the completed runs only: a failed run's record ends at its failure, and its damage
+        # rate over that stretch is not the sea state's
+        dmg = [r.get("tension_fatigue_damage_per_year", math.nan) for r in ok]
+        m, lo, hi = _ci_mean(dmg, level)
         g.update({"tension_fatigue_damage_per_year_mean": m, "tension_fatigue_damage_per_year_ci_lo": lo,
-                  "tension_fatigue_damage_per_year_ci_hi": hi})
+                  "tension_fatigue_damage_per_year_ci_hi": hi,
+                  "tension_fatigue_life_years": 1.0 / m if math.isfinite(m) and m > 0 else math.nan,
+                  "tension_fatigue_life_years_ci_lo": 1.0 / hi if math.isfinite(hi) and hi > 0 else math.nan,
+                  "tension_fatigue_life_years_ci_hi": 1.0 / lo if math.isfinite(lo) and lo > 0 else math.nan,
+                  "tension_fatigue_n_runs": sum(math.isfinite(v) for v in dmg),
+                  "n_failed_before_cut": sum(bool(r.get("failed_before_cut")) for r in rs)})
         used = [r for r in rs if r["status"] in ("completed", "failed") and r.get("extremes")]
         for name, _col, sign, unit in EXTREMES:
             samples = [r["extremes"][name] for r in used if name in r["extremes"]]
             est = extreme_estimates(samples, durations, level, completed=[r["status"] == "completed" for r in used
                                                                           if name in r["extremes"]])
+            for D in durations:
+                lead = lead_estimate(est, D, sign, VALIDATED_METHODS[name])
+                k = f"lead_mpm_{D:g}s"
+                est.update({k: lead["mpm"], f"{k}_ci_lo": lead["ci_lo"], f"{k}_ci_hi": lead["ci_hi"],
+                            f"{k}_method": lead["method"], f"{k}_flag": lead["flag"]})
             if name == "tension_min":
                 for k in [k for k in est if k.endswith("_flag")]:
                     v = est[k[: -len("_flag")]]
@@ -295,6 +324,40 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
             g.setdefault("block_s", est.get("block_s", math.nan))
         out.append(g)
     return out
+
+
+def extremes_table(ens: list[dict], mpm_durations) -> list[str]:
+    """The console's closing table: per sea state and extreme, over each of ``mpm_durations``, the estimate
+    the summary leads with and every method's MPM with its interval, or why it gave none."""
+    lines = []
+    for g in ens:
+        lines.append(f"ensemble: {g['case']} {g['tendon']} Hs {g['Hs_m']:g} m Tp {g['Tp_s']:g} s: "
+                     f"{g['n_completed']} completed, {g['n_failed']} failed ({g.get('n_failed_before_cut', 0)} before "
+                     f"the cut, censored)")
+        for name, _col, sign, unit in EXTREMES:
+            est = g.get("_estimates", {}).get(name)
+            if not est:
+                continue
+            scale, u = (1e6, "MN") if unit == "N" else (1.0, unit)
+            for D in mpm_durations:
+                k = f"lead_mpm_{D:g}s"
+                head = (f"  {name} over {D:g} s: {est[k] / scale:.4g} {u} [{est[f'{k}_ci_lo'] / scale:.4g}, "
+                        f"{est[f'{k}_ci_hi'] / scale:.4g}] by {est[f'{k}_method']}" if est[f"{k}_method"] else
+                        f"  {name} over {D:g} s: no validated method ({', '.join(VALIDATED_METHODS[name])}) gave an "
+                        "estimate")
+                lines.append(head)
+                for m in METHODS:
+                    km = f"{m}_mpm_{D:g}s"
+                    v = est.get(km, math.nan)
+                    if math.isfinite(v):
+                        flag = est.get(f"{km}_flag", "")
+                        lines.append(f"    {m:7s} {v / scale:.4g} [{est[f'{km}_ci_lo'] / scale:.4g}, "
+                                     f"{est[f'{km}_ci_hi'] / scale:.4g}] {u}"
+                                     + (f" ({flag})" if flag else "")
+                                     + ("" if m in VALIDATED_METHODS[name] else " (not validated for this extreme)"))
+                    else:
+                        lines.append(f"    {m:7s} none: {est.get(f'{m}_reason') or 'no value over this duration'}")
+    return lines
 
 
 def _write_csv(path: Path, rows: list[dict], columns=None):
@@ -329,7 +392,7 @@ def _done(out: Path, r: Realisation) -> dict | None:
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
 
 
-ANALYSIS_VERSION = 4
+ANALYSIS_VERSION = 5
 """Raised when what a summary holds changes: a rerun then summarises the kept runs again."""
 
 
@@ -521,6 +584,10 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     found = _detect_transient(out, realisations)
     if found is not None:
         log(f"ensemble: {found.describe()}")
+        if not found.reliable and auto:
+            log(f"ensemble: warning: the start-up may last beyond {found.bound_s:.0f} s, half of each record; the "
+                f"statistics are taken from {found.cut_s:.0f} s. Runs of at least {2 * found.record_s:.0f} s, or "
+                f"--transient with a cut you trust, decide it")
         if auto and found.cut_s != transient:
             transient = found.cut_s
             analysis = {**analysis, "transient_s": transient}
@@ -552,6 +619,8 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
         segment = psd_segment(duration, slowest)
         _add_psds(out, realisations, transient, segment, ens)
         figures = _exceedance_figures(kept, ens, out / "figures")
+        for line in extremes_table(ens, mpm_durations):
+            log(line)
         for g in ens:
             g.pop("_estimates", None)
         _write_csv(out / "ensemble_statistics.csv", ens)
@@ -560,6 +629,10 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             "block_s": block_s, "slowest_period_s": slowest,
             "transient_detected_s": None if found is None else found.cut_s,
             "transient_detection_reliable": None if found is None else found.reliable,
+            "transient_method": None if found is None else found.method,
+            "transient_per_series_s": None if found is None else found.per_statistic,
+            "transient_at_half_record_bound": None if found is None else list(found.at_bound),
+            "transient_message": None if found is None else found.describe(),
             "completed": sum(r["status"] == "completed" for r in rows),
             "failed": sum(r["status"] == "failed" for r in rows), "lost": sum(r["status"] == "lost" for r in rows),
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
