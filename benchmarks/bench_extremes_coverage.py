@@ -12,9 +12,9 @@ Processes (sampled at 0.5 s, drawn exactly by random Fourier coefficients):
   surge: few cycles per record;
 * ``drag-like``: the Gaussian process x passed through x + 0.15 x |x| (unit variance before), a tail
   heavier than Gaussian, like a drag-driven surge;
-* ``drag-like, 30 % failing``: the same, with each run failing (stopping) when it first passes the
-  level that about 30 % of 600 s runs reach: its blocks, cycles and maximum up to the failure enter
-  as censored.
+* ``drag-like, 10 % / 30 % failing``: the same, with each run failing (stopping) when it first passes
+  the level that about 10 % (30 %) of 600 s runs reach: its blocks, cycles and maximum up to the
+  failure enter as censored.
 
 Each ensemble is 20 runs of 600 s with 120 s blocks (280 s for the narrow-band process). Prints, per
 process and method, the mean estimate's bias in % of the true MPM's height above the mean, the share
@@ -96,10 +96,13 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--ensembles", type=int, default=100)
     ap.add_argument("--truth", type=int, default=400, help="3-hour records for the true MPM")
+    ap.add_argument("--only-failing", action="store_true", help="only the processes with failing runs")
     a = ap.parse_args()
     rng = np.random.default_rng(2026)
     t0 = time.perf_counter()
-    cases = [("gaussian", None), ("narrow-band", None), ("drag-like", None), ("drag-like", "30 %")]
+    cases = [("gaussian", None), ("narrow-band", None), ("drag-like", None), ("drag-like", 0.1), ("drag-like", 0.3)]
+    if a.only_failing:
+        cases = [c for c in cases if c[1]]
     truths = {}
     print(f"{'process':26s} {'method':7s} {'bias [% height]':>16s} {'coverage':>9s} {'no estimate':>12s}")
     for name, failing in cases:
@@ -109,7 +112,7 @@ def main():
         level = None
         if failing:
             spectrum, g, _ = PROCESSES[name]
-            level = float(np.quantile(g(records(2000, RUN, rng, spectrum)).max(axis=1), 0.7))
+            level = float(np.quantile(g(records(2000, RUN, rng, spectrum)).max(axis=1), 1.0 - failing))
         est = {m: [] for m in METHODS}
         cover = {m: [] for m in METHODS}
         fails = []

@@ -40,7 +40,7 @@ def records(n, T, rng, mean=3.0):
 @pytest.fixture(scope="module")
 def truth():
     """The 3-hour MPM, the mode of the 3-hour maximum's law, from 400 3-hour records: its Gumbel
-    location, with a standard error of about 0.01 (1.1 scale / sqrt(400), scale 0.17)."""
+    location, with its standard error (1.1 scale / sqrt(400), about 0.007)."""
     rng = np.random.default_rng(1)
     maxima = np.concatenate([records(100, D, rng).max(axis=1) for _ in range(4)])
     loc, scale = gumbel_ml(maxima)
@@ -167,17 +167,69 @@ def test_the_block_mpm_refuses_fewer_than_ten_maxima_and_flags_the_extrapolation
 
 def test_the_psd_segment_spans_the_slow_mode_and_keeps_its_variance():
     """A 3-hour record of the Gaussian response plus a slow drift (a Lorentzian below 0.01 Hz) that
-    puts 47 % of the variance below 0.02 Hz, as Case 1's surge has 31 %: 100 s segments keep 80 %
-    of the variance (the issue measured 82-86 % on Case 1), 8 slow periods (352 s) at least 90 %."""
+    puts 47 % of the variance below 0.02 Hz (more than Case 1's surge, with 16 %, holds: a harder
+    case): 100 s segments keep 80 % of the variance, 8 slow periods (352 s) at least 90 %."""
     N = int(round(D / DT))
     f = np.fft.rfftfreq(N, DT)
     S = spectrum(f) + 20.0 / (1 + (f / 0.01) ** 2)
     S[0] = 0.0
     rng = np.random.default_rng(3)
-    x = np.fft.irfft((rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) * np.sqrt(S * f[1] / 2) * N, n=N)
+    x = np.fft.irfft((rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) * np.sqrt(S * f[1]) * N / 2, n=N)
     assert psd_segment(10800.0, 44.0) == pytest.approx(352.0)
     assert psd_segment(300.0, 44.0) == 300.0 and psd_segment(10800.0, 5.0) == 100.0
     short = response_statistics(x, DT, 100.0).variance_fraction
     chosen = response_statistics(x, DT, psd_segment(D, 44.0)).variance_fraction
     assert chosen >= 0.90 and short < chosen - 0.1
     assert block_length(44.25) == 120.0 and block_length(108.07) == 280.0 and block_length(5.0) == 60.0
+
+
+def _first_failure(r, level):
+    over = np.flatnonzero(r > level)
+    return (r[: over[0] + 1], True) if over.size else (r, False)
+
+
+def test_censoring_on_a_drag_like_response_errs_on_the_safe_side_and_is_flagged():
+    """The drag-like response x + 0.15 x |x| (x the Gaussian process above) has a heavier tail than
+    Gumbel. Runs fail when they first pass a level; their maxima enter censored at that level. The runs'
+    Gumbel MPM over 20 windows, 150 ensembles of 20 runs at each share failing:
+
+    * censored, it over-corrects (measured +3.5 % at 10 % failing, +4.2 % at 30 %): never below the truth
+      beyond 3 standard errors, and at most 8 % above it;
+    * dropping the failed runs instead errs on the unsafe side (measured -3.7 % and -13 %): below the
+      truth by more than 3 standard errors at 30 %;
+    * with 30 % failing every estimate carries the flags ``heavily censored`` and ``model limit within D``
+      (a failure within D is then more likely than not); a calm ensemble carries neither."""
+    rng = np.random.default_rng(12)
+    drag = lambda x: x + 0.15 * x * np.abs(x)                 # noqa: E731
+    ratio = 20.0
+    window_max = np.concatenate([drag(records(200, 600.0, rng, mean=0.0)).max(axis=1) for _ in range(4)])
+    long_max = np.concatenate([drag(records(100, 600.0 * ratio, rng, mean=0.0)).max(axis=1) for _ in range(4)])
+    loc, scale = gumbel_ml(long_max)
+    true, se_true = float(loc), 1.1 * float(scale) / math.sqrt(long_max.size)
+    for share in (0.1, 0.3):
+        level = float(np.quantile(window_max, 1.0 - share))
+        cens, drop = [], []
+        for _ in range(150):
+            m = drag(records(20, 600.0, rng, mean=0.0)).max(axis=1)
+            failed = m > level
+            cens.append(mpm_interval(np.where(failed, level, m), ratio, censored=failed)["mpm"])
+            drop.append(mpm_interval(m[~failed], ratio)["mpm"])
+        cens, drop = np.asarray(cens), np.asarray(drop)
+        se_c = math.hypot(cens.std(ddof=1) / math.sqrt(cens.size), se_true)
+        assert cens.mean() - true > -3 * se_c, (share, cens.mean(), true)
+        assert cens.mean() - true < 0.08 * true, (share, cens.mean(), true)
+        if share == 0.3:
+            drop = drop[np.isfinite(drop)]
+            se_d = math.hypot(drop.std(ddof=1) / math.sqrt(drop.size), se_true)
+            assert true - drop.mean() > 3 * se_d, (drop.mean(), true)
+    level = float(np.quantile(window_max, 0.7))
+    cut = [_first_failure(r, level) for r in drag(records(20, 600.0, rng, mean=0.0))]
+    samples = [extreme_sample(r, DT, 120.0, failed=f) for r, f in cut]
+    assert sum(f for _, f in cut) > 2
+    e = extreme_estimates(samples, [600.0 * ratio])
+    for m in METHODS:
+        flag = e[f"{m}_mpm_{600.0 * ratio:g}s_flag"]
+        assert "heavily censored" in flag and "model limit within D" in flag, (m, flag)
+    calm = extreme_estimates([extreme_sample(r, DT, 120.0) for r in drag(records(20, 600.0, rng, mean=0.0))],
+                             [600.0 * ratio])
+    assert not any("censored" in calm[f"{m}_mpm_{600.0 * ratio:g}s_flag"] for m in METHODS)

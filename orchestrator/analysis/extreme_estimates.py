@@ -44,6 +44,27 @@ def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
     return " ".join(parts)
 
 
+CENSORED_SHARE_FLAG = 0.1
+"""A share of failed runs above this is flagged ``heavily censored``: on a drag-like response with 30 %
+of the runs failing, the censored fits over-corrected (bias +5.7 % of the MPM's height for runs, +9.3 %
+blocks, +17 % pot), against +0.3 %, +1.4 %, +4.1 % with 10 % failing
+(benchmarks/bench_extremes_coverage.py, docs/ensembles.md)."""
+
+
+def _failure_flags(share: float, D: float, window: float) -> str:
+    """The flags a share of failed runs puts on an estimate over ``D``: ``heavily censored`` above
+    :data:`CENSORED_SHARE_FLAG`, and ``model limit within D`` when runs failing at that share per window
+    make a failure within D more likely than not (the MPM then lies beyond what the model can run)."""
+    if not share:
+        return ""
+    parts = []
+    if share > CENSORED_SHARE_FLAG:
+        parts.append("heavily censored")
+    if math.isfinite(window) and window > 0 and 1.0 - (1.0 - share) ** (D / window) > 0.5:
+        parts.append("model limit within D")
+    return " ".join(parts)
+
+
 def _why_not_fitted(fit: dict, what: str, hint: str) -> str:
     """Why a Gumbel or GEV fit gave no estimate ("" when it did)."""
     if math.isfinite(fit["loc"]):
@@ -103,9 +124,12 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     block = float(samples[0]["block_s"])
     out: dict = {"window_s": window, "block_s": block}
 
+    failed_share = float(np.mean([bool(s["maximum_censored"]) for s in samples]))
+
     def put(method, D, mpm, lo, hi, ratio, flag):
         lo, hi = (lo, hi) if sign > 0 else (-hi, -lo)
         k = f"{method}_mpm_{D:g}s"
+        flag = " ".join(p for p in (flag, _failure_flags(failed_share, D, window)) if p)
         out.update({k: sign * mpm, f"{k}_ci_lo": lo, f"{k}_ci_hi": hi, f"{k}_extrapolation": ratio,
                     f"{k}_flag": flag})
 

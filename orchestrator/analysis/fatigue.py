@@ -56,7 +56,8 @@ def rainflow_ranges(series) -> tuple[np.ndarray, np.ndarray]:
 
 def miner_damage(stress_pa, duration_s: float, curve: SNCurve = DNV_D_SEAWATER_CP) -> dict:
     """Miner's damage of a stress history [Pa] lasting ``duration_s``: ``damage`` over the record,
-    ``damage_per_year``, ``cycles`` counted and the ``equivalent_range_mpa`` (the constant range of
+    ``damage_per_year``, ``life_years`` (its inverse: the years to a damage of one in this sea state),
+    ``cycles`` counted and the ``equivalent_range_mpa`` (the constant range of
     the same count and damage on the first slope)."""
     r, n = rainflow_ranges(stress_pa)
     S = r / 1e6
@@ -64,5 +65,6 @@ def miner_damage(stress_pa, duration_s: float, curve: SNCurve = DNV_D_SEAWATER_C
     count = float(n.sum()) if r.size else 0.0
     eq = (float(np.sum(n * S ** curve.m1)) / count) ** (1 / curve.m1) if count else 0.0
     per_year = d * SECONDS_PER_YEAR / duration_s if duration_s > 0 else math.nan
-    return {"damage": d, "damage_per_year": per_year, "cycles": count, "equivalent_range_mpa": eq,
-            "sn_curve": curve.name}
+    life = 1.0 / per_year if math.isfinite(per_year) and per_year > 0 else math.inf
+    return {"damage": d, "damage_per_year": per_year, "life_years": life, "cycles": count,
+            "equivalent_range_mpa": eq, "sn_curve": curve.name}

@@ -147,6 +147,7 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     ds.attrs.update({"min_top_tension_N": float(top.min()), "max_anchor_tension_N": float((top + q * props.length).max()),
                      "fatigue_sn_curve": axial["sn_curve"],
                      "fatigue_axial_damage": axial["damage"], "fatigue_axial_damage_per_year": axial["damage_per_year"],
+                     "fatigue_axial_life_years": axial["life_years"],
                      "fatigue_axial_equivalent_range_MPa": axial["equivalent_range_mpa"]})
     if shape is None or not beam:
         return
