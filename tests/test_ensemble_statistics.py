@@ -90,13 +90,13 @@ def test_a_small_ensemble_says_why_each_method_gave_no_estimate():
     assert g["surge_max_pot_reason"].startswith("too few exceedances")
     assert g["surge_max_rice_reason"] == ""
     assert math.isfinite(g["surge_max_rice_mpm_10800s_m"])
-    assert g["surge_max_rice_mpm_10800s_flag"] == "extrapolated"      # 36 times one run
+    assert g["surge_max_rice_mpm_10800s_flag"] == "extrapolated; not validated"      # 36 times one run
     assert g["tension_min_lead_mpm_10800s_method"] == ""               # only runs is validated for it
     assert math.isnan(g["tension_min_lead_mpm_10800s_N"])
     text = "\n".join(extremes_table([g], (D,)))
     assert "runs    none: too few run maxima: 4" in text
     assert "tension_min over 10800 s: no validated method (runs) gave an estimate" in text
-    assert "(not validated for this extreme)" in text
+    assert "(extrapolated; not validated for this extreme)" in text
     assert "tension_max over 10800 s:" in text and "by rice" in text
 
 

@@ -28,9 +28,18 @@ from orchestrator.analysis.extremes import MAX_EXTRAPOLATION, MIN_MAXIMA, gumbel
 from orchestrator.analysis.peaks_over_threshold import MIN_EXCEEDANCES, POT_QUANTILE, pot_mpm
 from orchestrator.analysis.spectral_extremes import rice_mpm_ensemble
 
-__all__ = ["METHODS", "extreme_estimates", "exceedance_laws", "lead_estimate"]
+__all__ = ["METHODS", "extreme_estimates", "exceedance_laws", "lead_estimate", "join_flags", "FLAG_SEPARATOR"]
 
 METHODS = ("runs", "blocks", "pot", "rice")
+
+
+FLAG_SEPARATOR = "; "
+"""Between the flags of one estimate (``extrapolated; 3 censored``)."""
+
+
+def join_flags(*flags: str) -> str:
+    """The non-empty ``flags`` as one flag text."""
+    return FLAG_SEPARATOR.join(f for f in flags if f)
 
 
 def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
@@ -41,7 +50,7 @@ def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
         parts.append("too few maxima" if n_min == MIN_MAXIMA else "too few exceedances")
     if n_censored:
         parts.append(f"{n_censored} censored")
-    return " ".join(parts)
+    return FLAG_SEPARATOR.join(parts)
 
 
 CENSORED_SHARE_FLAG = 0.1
@@ -62,7 +71,7 @@ def _failure_flags(share: float, D: float, window: float) -> str:
         parts.append("heavily censored")
     if math.isfinite(window) and window > 0 and 1.0 - (1.0 - share) ** (D / window) > 0.5:
         parts.append("model limit within D")
-    return " ".join(parts)
+    return FLAG_SEPARATOR.join(parts)
 
 
 def _why_not_fitted(fit: dict, what: str, hint: str) -> str:
@@ -129,7 +138,7 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     def put(method, D, mpm, lo, hi, ratio, flag):
         lo, hi = (lo, hi) if sign > 0 else (-hi, -lo)
         k = f"{method}_mpm_{D:g}s"
-        flag = " ".join(p for p in (flag, _failure_flags(failed_share, D, window)) if p)
+        flag = join_flags(flag, _failure_flags(failed_share, D, window))
         out.update({k: sign * mpm, f"{k}_ci_lo": lo, f"{k}_ci_hi": hi, f"{k}_extrapolation": ratio,
                     f"{k}_flag": flag})
 
@@ -171,7 +180,7 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     for D in durations:
         mpm, lo, hi, n = rice_mpm_ensemble(means, stds, tzs, D, level)
         ratio = D / window
-        flag = " ".join((["extrapolated"] if ratio > MAX_EXTRAPOLATION else []) + ([] if n >= 2 else ["too few records"]))
+        flag = join_flags("extrapolated" if ratio > MAX_EXTRAPOLATION else "", "" if n >= 2 else "too few records")
         put("rice", D, mpm, lo, hi, ratio, flag)
         out["rice_n"] = n
     out["rice_reason"] = ("" if out.get("rice_n", 0) >= 2 else

@@ -37,7 +37,7 @@ import numpy as np
 from scipy import stats as sstats
 
 from orchestrator.app.atomic import atomic_write
-from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, lead_estimate
+from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, join_flags, lead_estimate
 from orchestrator.analysis.extreme_samples import block_length, censored_at_failure, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
 from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
@@ -308,6 +308,11 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
             samples = [r["extremes"][name] for r in used if name in r["extremes"]]
             est = extreme_estimates(samples, durations, level, completed=[r["status"] == "completed" for r in used
                                                                           if name in r["extremes"]])
+            for m in METHODS:
+                if m not in VALIDATED_METHODS[name]:
+                    for D in durations:
+                        k = f"{m}_mpm_{D:g}s_flag"
+                        est[k] = join_flags(est.get(k, ""), "not validated")
             for D in durations:
                 lead = lead_estimate(est, D, sign, VALIDATED_METHODS[name])
                 k = f"lead_mpm_{D:g}s"
@@ -317,7 +322,7 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
                 for k in [k for k in est if k.endswith("_flag")]:
                     v = est[k[: -len("_flag")]]
                     if math.isfinite(v) and v < 0:
-                        est[k] = (est[k] + " slack").strip()
+                        est[k] = join_flags(est[k], "slack")
             g.update({f"{name}_{_unit_suffix(k, unit)}": v for k, v in est.items()
                       if k not in ("window_s", "block_s")})
             g.setdefault("_estimates", {})[name] = est
@@ -351,10 +356,9 @@ def extremes_table(ens: list[dict], mpm_durations) -> list[str]:
                     v = est.get(km, math.nan)
                     if math.isfinite(v):
                         flag = est.get(f"{km}_flag", "")
+                        flag = flag.replace("not validated", "not validated for this extreme").strip()
                         lines.append(f"    {m:7s} {v / scale:.4g} [{est[f'{km}_ci_lo'] / scale:.4g}, "
-                                     f"{est[f'{km}_ci_hi'] / scale:.4g}] {u}"
-                                     + (f" ({flag})" if flag else "")
-                                     + ("" if m in VALIDATED_METHODS[name] else " (not validated for this extreme)"))
+                                     f"{est[f'{km}_ci_hi'] / scale:.4g}] {u}" + (f" ({flag})" if flag else ""))
                     else:
                         lines.append(f"    {m:7s} none: {est.get(f'{m}_reason') or 'no value over this duration'}")
     return lines
