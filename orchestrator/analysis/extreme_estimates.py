@@ -54,10 +54,11 @@ def _flag(ratio: float, n: int, n_min: int, n_censored: int = 0) -> str:
 
 
 CENSORED_SHARE_FLAG = 0.1
-"""A share of failed runs above this is flagged ``heavily censored``: on a drag-like response with 30 %
-of the runs failing, the censored fits over-corrected (bias +5.7 % of the MPM's height for runs, +9.3 %
-blocks, +17 % pot), against +0.3 %, +1.4 %, +4.1 % with 10 % failing
-(benchmarks/bench_extremes_coverage.py, docs/ensembles.md)."""
+"""A share of failed runs above this is flagged ``heavily censored``. On a drag-like response
+(benchmarks/bench_extremes_coverage.py, 100 ensembles of 20 runs of 600 s) the censored fits
+over-correct, on the safe side: the 3-hour MPM's bias in % of its height was +1.6 (runs), +3.1
+(blocks), +3.7 (pot) with 10 % of the runs failing, and +5.7, +9.4, +16.1 with 30 %, where the runs'
+interval covered 73-82 % (docs/ensembles.md)."""
 
 
 def _failure_flags(share: float, D: float, window: float) -> str:
