@@ -65,6 +65,13 @@ def main():
               f"range {obs.min() / scale:.2f} to {obs.max() / scale:.2f}; their Gumbel mode "
               f"{ref_v[0] / scale:.2f} [{ref_v[1] / scale:.2f}, {ref_v[2] / scale:.2f}]")
         print(f"  {'method':8s} {'3-h MPM':>9s} {'95 % interval':>20s}  {'long extremes beyond':>20s}  flag")
+        k = f"{name}_lead_mpm_{D:g}s"
+        v, lo, hi = st[f"{k}_{unit}"], st[f"{k}_ci_lo_{unit}"], st[f"{k}_ci_hi_{unit}"]
+        method = st.get(f"{k}_method")
+        inside = bool(lo <= ref_v[0] <= hi) if math.isfinite(v) else False
+        print(f"  the summary leads with {method if isinstance(method, str) else 'no method'}: {v / scale:.2f} "
+              f"[{lo / scale:.2f}, {hi / scale:.2f}]; the long runs' Gumbel mode is "
+              f"{'inside' if inside else 'OUTSIDE'} its interval")
         for m in METHODS:
             k = f"{name}_{m}_mpm_{D:g}s"
             v, lo, hi = st[f"{k}_{unit}"], st[f"{k}_ci_lo_{unit}"], st[f"{k}_ci_hi_{unit}"]
@@ -74,8 +81,28 @@ def main():
             print(f"  {m:8s} {v / scale:9.2f} [{lo / scale:8.2f}, {hi / scale:8.2f}]  {beyond:20.2f}  {flag}")
             table.append((name, u, m, v / scale, lo / scale, hi / scale, beyond, ref_v[0] / scale,
                           ref_v[1] / scale, ref_v[2] / scale, obs / scale))
+    start_up(out / "long", long_rows)
     if a.figure:
         plot(table, Path(a.figure), a)
+
+
+def start_up(out: Path, long_rows):
+    """The surge's and the tension's variance across the long runs in successive windows: whether the
+    start-up outlasts the short runs' half (docs/ensembles.md, the start-up transient)."""
+    runs = [np.genfromtxt(out / "runs" / p.name / "timeseries.csv", delimiter=",", names=True)
+            for p in sorted((out / "runs").iterdir()) if (p / "summary.json").is_file()
+            and json.loads((p / "summary.json").read_text())["status"] == "completed"]
+    if not runs:
+        return
+    n = min(r.size for r in runs)
+    t = runs[0]["time_s"][:n]
+    edges = [0.0, 150.0, 300.0, 600.0, 1200.0, 3600.0, float(t[-1])]
+    print(f"\nthe long runs' variance across {len(runs)} seeds (about each seed's mean after 1200 s), by window:")
+    for col, scale, unit in (("hull_surge_m", 1.0, "m^2"), ("top_tension_N", 1e12, "MN^2")):
+        x = np.vstack([r[col][:n] for r in runs])
+        dev = x - x[:, t >= 1200.0].mean(axis=1, keepdims=True)
+        parts = [f"{a:g}-{b:g} s: {np.mean(dev[:, (t >= a) & (t < b)] ** 2) / scale:.4g}" for a, b in zip(edges, edges[1:])]
+        print(f"  {col} [{unit}]: " + ", ".join(parts))
 
 
 def plot(table, path: Path, a):

@@ -462,9 +462,10 @@ def main(argv=None) -> int:
     from orchestrator.app.scenario import ScenarioError
     from orchestrator.campaigns.ensemble import SetupError
     from orchestrator.engine.cosimulation import CouplingError, InterfaceError
+    from orchestrator.app.runner import FmuLoadError
     from orchestrator.engine.slave import FmuError
-    expected = (ScenarioError, InterfaceError, FmuError, SetupError, CouplingError, OSError, ValueError, KeyError,
-                zipfile.BadZipFile)
+    expected = (ScenarioError, InterfaceError, FmuError, FmuLoadError, SetupError, CouplingError, OSError, ValueError,
+                KeyError, zipfile.BadZipFile)
     try:
         _check_paths(args)
         return args.func(args)

@@ -72,9 +72,15 @@ def test_no_run_overwrites_another_unless_asked(fmu_dir, tmp_path):
     assert tlp.open_results(folder).end_time_s == pytest.approx(3.0)      # untouched
     r = tlp.run(first.scenario, folder, fmu_dir=fmu_dir, overwrite=True, figure=False, run={"duration": 2.0})
     assert r.end_time_s == pytest.approx(2.0) and tlp.open_results(folder).end_time_s == pytest.approx(2.0)
+    # a user's own file is not the tool's: left alone by a rerun, and never replaced
     (folder / "notes.txt").write_text("mine")
-    with pytest.raises(OutDirError, match="not a run's"):
-        tlp.run(r.scenario, folder, fmu_dir=fmu_dir)
+    (folder / "summary.png").write_text("my figure")          # figure=False wrote none: not in the manifest
+    with pytest.raises(OutDirError, match="summary.png would be replaced but this tool did not write it"):
+        tlp.run(r.scenario, folder, fmu_dir=fmu_dir, overwrite=True)
+    tlp.run(r.scenario, folder, fmu_dir=fmu_dir, overwrite=True, figure=False, run={"duration": 1.0})
+    assert (folder / "notes.txt").read_text() == "mine" and (folder / "summary.png").read_text() == "my figure"
+    with pytest.raises(TypeError, match="overwrite='false': must be True or False"):
+        tlp.run(r.scenario, folder, fmu_dir=fmu_dir, overwrite="false")
 
 
 def test_run_many_and_open_results_and_the_plot_command(fmu_dir, tmp_path):

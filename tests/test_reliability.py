@@ -107,22 +107,37 @@ def test_lists_are_bounded_before_they_are_expanded():
     assert parse_list("1-3,7", int) == [1, 2, 3, 7]
 
 
-def test_a_run_that_fails_to_start_leaves_no_rows_of_an_earlier_run(tmp_path, broken_dir):
+def test_a_refused_or_broken_rerun_never_loses_the_earlier_results_or_a_users_files(tmp_path, broken_dir, fmu_dir):
     out = tmp_path / "out"
     out.mkdir()
     (out / "timeseries.csv").write_text("time_s,hull_surge_m\n0,1\n0.1,2\n")
     (out / "tendon_shape.csv").write_text("old\n")
-    # rows of an unknown run: not replaced without --overwrite, and left as they were
-    r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(broken_dir), "--out", str(out))
-    assert r.returncode == 2 and "holds the results of another run" in r.stderr, r.stderr
-    assert (out / "timeseries.csv").read_text().startswith("time_s,hull_surge_m\n0,1")
-    r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(broken_dir), "--out", str(out), "--overwrite")
+    # files this tool did not write: refused, named, and left as they were, --overwrite or not
+    for extra in ((), ("--overwrite",)):
+        r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(fmu_dir), "--out", str(out), *extra)
+        assert r.returncode == 2 and "tendon_shape.csv, timeseries.csv, which this tool did not write" in r.stderr, \
+            r.stderr
+        assert (out / "timeseries.csv").read_text().startswith("time_s,hull_surge_m\n0,1")
+    # a run of ours, then reruns that cannot start: the earlier results stay whole
+    ours = tmp_path / "ours"
+    assert cli("run", "case1", "--duration", "1", "--quiet", "--no-figure", "--fmu-dir", str(fmu_dir), "--out",
+               str(ours)).returncode == 0
+    before = {p.name: p.read_bytes() for p in ours.iterdir()}
+    truncated = tmp_path / "truncated"
+    shutil.copytree(fmu_dir, truncated)
+    hull = truncated / "TlpHull.fmu"
+    hull.write_bytes(hull.read_bytes()[:1000])
+    for bad in (tmp_path / "no-such-folder", truncated):
+        r = cli("run", "case1", "--duration", "2", "--quiet", "--fmu-dir", str(bad), "--out", str(ours), "--overwrite")
+        assert r.returncode == 2, r.stderr
+        assert {p.name: p.read_bytes() for p in ours.iterdir()} == before
+    assert not list(tmp_path.glob(".ours.partial-*"))          # nothing left beside it
+    # FMUs that open but will not load: found only when loaded, still before anything is replaced
+    r = cli("run", "case1", "--duration", "1", "--quiet", "--fmu-dir", str(broken_dir), "--out", str(ours), "--overwrite")
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
-    assert r.returncode == 1 and len(lines) == 1, r.stderr
-    assert "no step completed" in lines[0] and "broken on purpose" in lines[0]
-    assert not (out / "timeseries.csv").exists() and not (out / "tendon_shape.csv").exists()
-    doc = json.loads((out / "run.json").read_text())
-    assert doc["status"] == "failed" and doc["end_time_s"] == 0.0
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert "broken on purpose" in lines[0] and "the earlier results in" in lines[0] and "are kept" in lines[0]
+    assert {p.name: p.read_bytes() for p in ours.iterdir()} == before
 
 
 def test_realisations_are_identified_by_their_resolved_scenario():
@@ -207,7 +222,8 @@ def test_ctrl_c_always_stops_as_interrupted_with_the_rows_kept(tmp_path, fmu_dir
                                  "--quiet", "--fmu-dir", str(fmu_dir), "--out", str(out)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
         t0 = time.time()
-        while not ((out / "timeseries.csv").is_file() and (out / "timeseries.csv").stat().st_size > 4000):
+        # the run writes into a private folder beside --out until it stops
+        while not [p for p in tmp_path.glob(f".run{k}.partial-*/timeseries.csv") if p.stat().st_size > 4000]:
             assert proc.poll() is None and time.time() - t0 < 120, proc.communicate()
             time.sleep(0.05)
         time.sleep(0.1 * k)                       # at another point of a step each time

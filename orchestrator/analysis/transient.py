@@ -156,11 +156,12 @@ def detect_transient(t, series: dict, ramp_time: float = 0.0, batch_s: float = B
             n_mean, ok_mean = mser_truncation(np.nanmean(rows, axis=0), batch)
             methods.add("MSER on the batch means")
         n_var, ok_var = mser_truncation(_squared_deviations(rows), batch)
-        stats[name] = {"mean": float(t[0] + n_mean * dt), "variance": float(t[0] + n_var * dt)}
+        stats[name] = {"mean": round(float(t[0] + n_mean * dt), 6), "variance": round(float(t[0] + n_var * dt), 6)}
         per[name] = max(stats[name].values())
         if not (ok_mean and ok_var):
             bound.append(name)
     cut = max([float(ramp_time), *per.values()]) if per else float(ramp_time)
-    return TransientEstimate(cut_s=float(math.ceil(cut)), per_series=per, reliable=not bound, batch_s=batch * dt,
+    # whole seconds, rounded up, but not past a sample time that float addition lifts by 1e-12
+    return TransientEstimate(cut_s=float(math.ceil(cut - 1e-6)), per_series=per, reliable=not bound, batch_s=batch * dt,
                              record_s=float(t[-1] - t[0]) if t.size else 0.0, per_statistic=stats,
                              at_bound=tuple(bound), method=" and ".join(sorted(methods)))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from functools import cached_property
 from pathlib import Path
 
@@ -50,29 +51,39 @@ def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
     return scenario_from_data(data, sc.origin)
 
 
-def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False) -> None:
-    """Refuse a result folder that holds something other than a run of this same scenario (another
-    scenario's results, or files that are not ours), unless ``overwrite``: no run silently replaces
-    another. A rerun of the same scenario into its folder is allowed (it writes the same results)."""
-    out = Path(out)
-    if overwrite or not out.exists():
-        return
-    if not out.is_dir():
-        raise OutDirError(f"result folder {out}: cannot be written: it is a file")
-    present = [p.name for p in out.iterdir() if not p.name.startswith(".")]
-    if not present:
-        return
-    foreign = [n for n in present if n not in RESULT_FILES]
-    if foreign:
-        raise OutDirError(f"result folder {out}: holds files that are not a run's ({', '.join(sorted(foreign)[:3])}"
-                          f"{' ...' if len(foreign) > 3 else ''}): give another folder, or overwrite")
+def run_identity(sc: Scenario, solver: str) -> str:
+    """What a run folder's results are of: the resolved scenario and the solver."""
+    return f"{solver}:{sc.identity()}"
+
+
+def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False, solver: str = "cosim",
+                  writes=RESULT_FILES) -> None:
+    """Refuse a result folder that holds anything this tool did not write there, or the results of another
+    run (other scenario settings or another solver) unless ``overwrite`` (then only the files that run
+    wrote are replaced): no run silently replaces another, or a user's file. A rerun of the same scenario
+    into its folder is allowed (it writes the same results)."""
+    from orchestrator.app.ownership import check_owned
+    check_owned(Path(out), "run", writes=writes, identity=run_identity(sc, solver), overwrite=overwrite)
+
+
+def _check_bool(name: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"{name}={value!r}: must be True or False")
+    return value
+
+
+def _check_points(points) -> list[float] | None:
+    """The ``elevation_at`` positions [m], checked before any run."""
+    import numpy as np
+    if points is None:
+        return None
     try:
-        previous = json.loads((out / "run.json").read_text()).get("scenario_sha256")
-    except (OSError, ValueError):
-        previous = None
-    if previous != sc.identity():
-        raise OutDirError(f"result folder {out}: holds the results of another run (other scenario settings): "
-                          f"give another folder, or --overwrite (overwrite=True) to replace them")
+        pts = [float(y) for y in np.atleast_1d(np.asarray(points, dtype=float))]
+    except (TypeError, ValueError):
+        raise ValueError(f"elevation_at {points!r}: give positions y [m] as numbers") from None
+    if not pts or not all(math.isfinite(y) for y in pts):
+        raise ValueError(f"elevation_at {points!r}: give finite positions y [m]")
+    return pts
 
 
 class Results:
@@ -183,30 +194,68 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
         progress: bool = False, fmu_dir: str | Path | None = None, solver: str = "cosim", figure: bool = True,
         elevation_at=None, log=None, **sections) -> Results:
     """Run a scenario (see :func:`scenario` for ``source`` and ``sections``) into ``out`` (default
-    ``results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>``) and return its :class:`Results`. A run
-    that breaks a model assumption returns its results up to there with ``status == "failed"``.
+    ``results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>-<hash>``) and return its :class:`Results`. A
+    run that breaks a model assumption returns its results up to there with ``status == "failed"``.
     ``elevation_at``: positions y [m] whose wave elevation is written to ``elevation.csv`` (and
-    ``results.nc``)."""
+    ``results.nc``).
+
+    The folder is locked while the run writes it; the run writes into a private folder beside it and
+    moves its files in when it completes or stops, so that a refused or crashed run leaves the earlier
+    results as they were (docs/reliability.md)."""
+    from orchestrator.app.ownership import (FolderLock, deferred_interrupt, private_folder, publish,
+                                            remove_stale_partials)
+    _check_bool("overwrite", overwrite)
+    _check_bool("figure", figure)
+    points = _check_points(elevation_at)
+    say = log or (lambda *_: None)
     sc = scenario(source, **sections)
     out = Path(out) if out is not None else default_out_dir(sc, solver)
-    check_out_dir(out, sc, overwrite)
-    res = run_scenario(sc, out, solver=solver, fmu_dir=fmu_dir, progress=progress,
-                       log=log or (lambda *_: None))
+    with FolderLock(out, f"tlp-cosim run {sc.name} (solver {solver})") as lock:
+        for note in lock.notes:
+            say(f"note: {note}")
+        skip = ({"elevation.csv"} if points is None else set()) | (set() if figure else {"summary.png", "tendon_loads.png"})
+        check_out_dir(out, sc, overwrite, solver, writes=[n for n in RESULT_FILES if n not in skip])
+        remove_stale_partials(out)
+        tmp = private_folder(out)
+        try:
+            res = run_scenario(sc, tmp, solver=solver, fmu_dir=fmu_dir, progress=progress, log=say)
+            if res.extra.get("setup_failed"):
+                # the FMUs would not load: a fault of the setup, and nothing in the folder is replaced
+                from orchestrator.app.ownership import read_manifest
+                from orchestrator.app.runner import FmuLoadError
+                if res.status == "interrupted":
+                    raise KeyboardInterrupt
+                kept = f"; the earlier results in {out} are kept" if read_manifest(out) else ""
+                raise FmuLoadError(f"{' '.join(res.message.split())}{kept}")
+            # a Ctrl-C now would lose the rows the run kept: it waits until they are in place
+            with deferred_interrupt():
+                _post_process(Results(tmp, res), points, figure)
+                publish(tmp, out, "run", run_identity(sc, solver),
+                        describe=f"{sc.name}, {sc['tendon']['model']} tendon, {solver}, scenario {sc.identity()[:12]}")
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    res.out_dir = out
     results = Results(out, res)
     if (out / "timeseries.csv").is_file():
-        if elevation_at is not None:
-            results.elevation_at(elevation_at).to_csv(out / "elevation.csv", float_format="%.10g")
-        results.to_netcdf()
-        if figure and len(results.timeseries) >= 2:
-            results.plot()
         results.warnings.extend(slack_warnings(results.timeseries))
         results.warnings.extend(pitch_warnings(results.timeseries))
     results.warnings.extend(face_crossing_warnings(res.extra.get("face_crossings")))
     if res.status == "failed" and "tendon slack" in res.message:
         results.warnings.append(slack_explanation(sc))
     for w in results.warnings:
-        (log or (lambda *_: None))(f"warning: {w}")
+        say(f"warning: {w}")
     return results
+
+
+def _post_process(results: Results, points, figure: bool) -> None:
+    """The files drawn from a run's time series, in its (private) folder."""
+    if not (results.folder / "timeseries.csv").is_file():
+        return
+    if points is not None:
+        results.elevation_at(points).to_csv(results.folder / "elevation.csv", float_format="%.10g")
+    results.to_netcdf()
+    if figure and len(results.timeseries) >= 2:
+        results.plot()
 
 
 SLACK_WARNING_FRACTION = 0.1
@@ -264,6 +313,8 @@ def slack_explanation(sc) -> str:
 def run_many(scenarios, out_root: str | Path, **kwargs) -> list[Results]:
     """Run each scenario (anything :func:`scenario` takes) into ``out_root/<i>_<name>``, one after the
     other; the same keywords as :func:`run`. For many seeds on several cores, ``tlp-cosim ensemble``."""
+    if isinstance(scenarios, (str, Path, dict, Scenario)):
+        scenarios = [scenarios]          # one scenario, not the characters of its name
     out_root = Path(out_root)
     return [run(s, out_root / f"{i:03d}_{scenario(s).name}", **kwargs) for i, s in enumerate(scenarios)]
 

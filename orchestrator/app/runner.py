@@ -99,15 +99,22 @@ def check_fmus(paths: dict, sc) -> None:
 
 
 def default_out_dir(sc, solver: str) -> Path:
+    """``results/<scenario>_<tendon or mono>_<forcing>_hs<Hs>_seed<seed>-<hash>``: the hash (the first 8 hex
+    digits of the resolved scenario's SHA-256) tells apart runs that differ in any other setting (the
+    step, the duration, a tendon key), so that they never share a folder."""
     w, r, t = sc["waves"], sc["run"], sc["tendon"]
     tag = "mono" if solver == "monolithic" else t["model"]
-    return Path("results") / f"{sc.name}_{tag}_{r['forcing']}_hs{w['Hs']:g}_seed{w['seed']}"
+    return Path("results") / f"{sc.name}_{tag}_{r['forcing']}_hs{w['Hs']:g}_seed{w['seed']}-{sc.identity()[:8]}"
 
 
 RESULT_FILES = ("timeseries.csv", "tendon_shape.csv", "run.json", "results.nc", "summary.png", "elevation.csv",
                 "tendon_loads.png")
 """What a run writes into its folder: a new run removes them first, so that nothing of an earlier
 run is ever read as this one's."""
+
+
+class FmuLoadError(RuntimeError):
+    """FMUs that would not load or initialise: a fault of the setup, before any step (one line)."""
 
 
 class OutDirError(OSError):
