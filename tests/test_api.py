@@ -15,11 +15,6 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
-@pytest.fixture(scope="module")
 def sea(fmu_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("api") / "sea"
     return tlp.run("case1", out, fmu_dir=fmu_dir, run={"duration": 20.0, "shape_interval": 1.0})

@@ -65,11 +65,6 @@ def test_a_body_error_rolls_both_back():
     np.testing.assert_array_equal(b.save(), before)
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 def test_master_halves_a_step_that_does_not_converge(fmu_dir):
     """One corrector cannot reach a 1e-9 relative force residual on Case 1's light hull (no added mass,
     the first rounds' inertia force: CM 2 times the volume factor)

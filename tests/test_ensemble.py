@@ -24,11 +24,6 @@ def base():
     return load_scenario("case1").with_overrides({"run": {"duration": T}})
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
     reals = expand(base(), [1, 2, 3])
     info = run_ensemble(reals, tmp_path / "ens", workers=2, transient=TRANSIENT, fmu_dir=fmu_dir, log=lambda *_: None)

@@ -21,11 +21,6 @@ from orchestrator.app.runner import FmuMismatchError, fmu_paths, run_scenario
 from orchestrator.app.scenario import load_scenario
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 def _run(fmu_dir, out):
     sc = load_scenario("case1").with_overrides({"run": {"duration": 3.0}})
     res = run_scenario(sc, out, fmu_dir=fmu_dir, progress=False)

@@ -15,11 +15,6 @@ from orchestrator.app.runner import fmu_paths
 from orchestrator.app.scenario import load_scenario
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 @pytest.mark.parametrize("case,forcing,displaced", [("case1", "all", False), ("case2", "hull", False),
                                                     ("case1", "all", True)])
 def test_local_waves_equal_the_waves_fmu(fmu_dir, tmp_path, case, forcing, displaced):

@@ -16,11 +16,6 @@ from orchestrator.app.runner import fmu_paths, run_scenario
 from orchestrator.app.scenario import load_scenario
 
 
-@pytest.fixture(scope="session")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 def read(out):
     return np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
 

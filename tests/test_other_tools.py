@@ -20,11 +20,6 @@ T = 5.0
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
-@pytest.fixture(scope="module")
 def scenario():
     return load_scenario("light-hull").with_overrides({"run": {"duration": T}})
 

@@ -35,11 +35,6 @@ EARLY = 60.0
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
-@pytest.fixture(scope="module")
 def reference():
     return dict(np.load(REFERENCE))
 

@@ -38,11 +38,6 @@ CASES = {
 FIRST_ROUND = {"added_mass": "none", "strip_rule": "midpoint"}     # the numpy code's hull: no added mass
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
 @pytest.mark.parametrize("name", list(CASES))
 def test_600s_run_matches_the_numpy_implementation(fmu_dir, tmp_path, name):
     preset, run, waves = CASES[name]

@@ -25,11 +25,6 @@ def cli(*args, cwd=None, timeout=300):
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(built_fmus):
-    return built_fmus["waves"].parent
-
-
-@pytest.fixture(scope="module")
 def broken_dir(tmp_path_factory, fmu_dir):
     """FMUs that open and describe themselves, but whose hull cannot be instantiated (its script
     raises on import): a fault of the setup, found only when the FMU is loaded."""

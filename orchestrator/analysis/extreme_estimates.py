@@ -147,7 +147,7 @@ def extreme_estimates(samples: list[dict], durations, level: float = 0.95, compl
     mcens = np.array([s["maximum_censored"] for s in samples], bool)
     fit = gumbel_fit(maxima, mcens)
     out.update(runs_n=fit["n"], runs_n_censored=fit["n_censored"], runs_loc=fit["loc"], runs_scale=fit["scale"],
-               runs_reason=_why_not_fitted(fit, "run maxima", f"one per run; give more seeds"))
+               runs_reason=_why_not_fitted(fit, "run maxima", "one per run; give more seeds"))
     for D in durations:
         e = mpm_interval(maxima, D / window, level, mcens)
         put("runs", D, e["mpm"], e["ci_lo"], e["ci_hi"], e["ratio"], _flag(e["ratio"], e["n"], MIN_MAXIMA, e["n_censored"]))

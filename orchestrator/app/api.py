@@ -24,7 +24,7 @@ import shutil
 from functools import cached_property
 from pathlib import Path
 
-from orchestrator.app.runner import RESULT_FILES, OutDirError, default_out_dir, run_scenario
+from orchestrator.app.runner import RESULT_FILES, default_out_dir, run_scenario
 from orchestrator.app.scenario import Scenario, load_scenario, scenario_from_data
 from orchestrator.engine.observers import face_crossing_warnings
 

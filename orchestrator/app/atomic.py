@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write", "umask_mode"]
+__all__ = ["atomic_write", "umask_mode", "save_figure"]
 
 
 def umask_mode(mode: int = 0o666) -> int:
@@ -31,3 +31,12 @@ def atomic_write(path: Path, write) -> Path:
         if os.path.lexists(tmp):
             os.unlink(tmp)
     return path
+
+
+def save_figure(fig, path: Path, **kwargs) -> Path:
+    """``fig.savefig`` through :func:`atomic_write` (the format from ``path``'s suffix, since the temporary
+    name has none of its own)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, **kwargs))

@@ -22,8 +22,8 @@ def _save(fig, path: Path, title: str) -> Path:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    from orchestrator.app.atomic import save_figure
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 

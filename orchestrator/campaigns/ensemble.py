@@ -384,7 +384,7 @@ def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
                           wall_time=row["wall_time_s"])
     new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, analysis),
            "worker": row.get("worker", ""), "scenario_sha256": row["scenario_sha256"]}
-    (out / "runs" / r.folder / "summary.json").write_text(json.dumps(new, indent=1))
+    atomic_write(out / "runs" / r.folder / "summary.json", lambda tmp: tmp.write_text(json.dumps(new, indent=1)))
     return new
 
 
@@ -446,8 +446,9 @@ def _add_psds(out: Path, realisations: list[Realisation], transient: float, segm
                 columns[f"{g['case']}_{g['tendon']}_hs{g['Hs_m']:g}_tp{g['Tp_s']:g}_{n}_psd_{unit}2_per_Hz"] = S
     if len(columns) > 1:
         names = list(columns)
-        np.savetxt(out / "psd.csv", np.column_stack([columns[k] for k in names]), delimiter=",",
-                   header=",".join(names), comments="", fmt="%.9g")
+        atomic_write(out / "psd.csv", lambda tmp: np.savetxt(tmp, np.column_stack([columns[k] for k in names]),
+                                                             delimiter=",", header=",".join(names), comments="",
+                                                             fmt="%.9g"))
 
 
 def _exceedance_figures(rows: list[dict], ens: list[dict], folder: Path) -> list[Path]:
@@ -494,9 +495,35 @@ def _detect_transient(out: Path, realisations: list[Realisation]):
     return best
 
 
+ENSEMBLE_FILES = ("summary.csv", "ensemble_statistics.csv", "psd.csv", "ensemble.json", "runs", "figures")
+"""What an ensemble writes into its folder (its manifest lists them; orchestrator/app/ownership.py)."""
+
+
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                  transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
                  mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
+    """Run the ensemble into ``out`` while holding its lock (one ensemble per folder at a time), after
+    checking that the folder is new, empty or an ensemble's (a user's ``summary.csv`` is never replaced);
+    see :func:`_run_ensemble` for the rest."""
+    from orchestrator.app.ownership import FolderLock, check_owned, write_manifest
+    out = Path(out)
+    if not realisations:
+        raise ValueError("no realisations to run")
+    base = realisations[0].scenario
+    with FolderLock(out, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)") as lock:
+        for note in lock.notes:
+            log(f"ensemble: note: {note}")
+        check_owned(out, "ensemble", writes=ENSEMBLE_FILES)
+        out.mkdir(parents=True, exist_ok=True)
+        # claimed before the first run: an interrupted ensemble's folder is still its own on a rerun
+        write_manifest(out, "ensemble", ENSEMBLE_FILES, describe=f"ensembles of {base.name}")
+        return _run_ensemble(realisations, out, workers, scheduler, transient, retries, fmu_dir, log, mpm_durations,
+                             retry_failed, block)
+
+
+def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
+                  transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
+                  mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
     """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
     ``scheduler``), skipping those already in ``out/runs`` with the same resolved scenario (and, with
     ``retry_failed`` False, those that failed); write ``summary.csv`` (one row per realisation) and
@@ -642,5 +669,5 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
             "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv"),
             "figures": [str(p) for p in figures]}
-    (out / "ensemble.json").write_text(json.dumps(info, indent=1))
+    atomic_write(out / "ensemble.json", lambda tmp: tmp.write_text(json.dumps(info, indent=1)))
     return info

@@ -25,8 +25,8 @@ EXTRA_PANELS = [("top_tension_N", "top tension", "N"), ("eta_m", "wave elevation
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    from orchestrator.app.atomic import save_figure
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

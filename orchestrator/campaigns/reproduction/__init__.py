@@ -18,6 +18,7 @@ import numpy as np
 
 from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
 from fmus.hull.properties import ADDED_MASS_READINGS
+from orchestrator.app.atomic import atomic_write
 from orchestrator.campaigns.reproduction.analysis import (analyse_run, hull_to_tendon_inertia_load, pm_band,
                                                           upright_volume_factor)
 from orchestrator.campaigns.reproduction.claims import evaluate_claims
@@ -69,8 +70,23 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
               fmu_dir: str | Path | None = None) -> Path:
     """Run the study, analyse it and write ``out/report.md``, ``report.html``, ``results.json``,
     ``statistics.csv`` and ``figures/``; returns the report's path."""
-    t_start = time.perf_counter()
+    from orchestrator.app.ownership import FolderLock, check_owned, write_manifest
     out = Path(out)
+    with FolderLock(out, f"tlp-cosim reproduce ({study}{', quick' if quick else ''})") as lock:
+        for note in lock.notes:
+            log(f"reproduce: note: {note}")
+        check_owned(out, "reproduce", writes=REPRODUCE_FILES)
+        out.mkdir(parents=True, exist_ok=True)
+        write_manifest(out, "reproduce", REPRODUCE_FILES, describe=f"study {study}{' (quick)' if quick else ''}")
+        return _reproduce(out, quick, jobs, study, log, fmu_dir)
+
+
+REPRODUCE_FILES = ("report.md", "report.html", "results.json", "statistics.csv", "figures", "runs")
+"""What a reproduction writes into its folder (its manifest lists them; orchestrator/app/ownership.py)."""
+
+
+def _reproduce(out: Path, quick: bool, jobs, study: str, log, fmu_dir) -> Path:
+    t_start = time.perf_counter()
     st = load_study(study, quick)
     settings = st.settings
     log(f"reproduce: {len(st.runs)} runs of study {st.name}{' (quick)' if quick else ''} into {out}")
@@ -99,7 +115,7 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
                "modes": {f"{c}-{m}": v.as_dict() for (c, m), v in modes.items()},
                "runs": [{k: v for k, v in a.items() if k not in ("data", "psd")} for a in an.values()],
                "wall_time_s": time.perf_counter() - t_start}
-    (out / "results.json").write_text(json.dumps(results, indent=1, default=_json_default))
+    atomic_write(out / "results.json", lambda tmp: tmp.write_text(json.dumps(results, indent=1, default=_json_default)))
     log(f"reproduce: {n_ok} hold, {n_no} do not, {n_na} n/a of {len(claims)} claims"
         f"{' (a smoke test: windows too short to count)' if quick else ''}; report in {out / 'report.md'} "
         f"({time.perf_counter() - t_start:.0f} s)")

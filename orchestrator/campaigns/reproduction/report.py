@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from fmus.hull.properties import ADDED_MASS_READINGS
+from orchestrator.app.atomic import atomic_write
 from orchestrator.campaigns.reproduction.analysis import QUANT, mode_vs_psd
 from orchestrator.campaigns.reproduction.claims import change_words, fmt
 from orchestrator.campaigns.reproduction.paper import JUDGE
@@ -96,11 +97,13 @@ def statistics_rows(an: dict) -> list[dict]:
 
 
 def write_statistics(path: Path, stat_rows: list[dict]) -> None:
-    with open(path, "w", newline="") as f:
-        if stat_rows:
-            w = csv.DictWriter(f, fieldnames=list(stat_rows[0]))
-            w.writeheader()
-            w.writerows(stat_rows)
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            if stat_rows:
+                w = csv.DictWriter(f, fieldnames=list(stat_rows[0]))
+                w.writeheader()
+                w.writerows(stat_rows)
+    atomic_write(path, write)
 
 
 
@@ -228,6 +231,6 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
                 else f"{rid}: beam vs massless spring, hull surge")
     for key, pth in paths['shapes'].items():
         doc.img(f"figures/{pth.name}", f"{key}: tendon deflected shape")
-    (out / "report.md").write_text(doc.markdown())
-    (out / "report.html").write_text(doc.html("Reproduction of Adrezin & Benaroya (1999)"))
+    atomic_write(out / "report.md", lambda tmp: tmp.write_text(doc.markdown()))
+    atomic_write(out / "report.html", lambda tmp: tmp.write_text(doc.html("Reproduction of Adrezin & Benaroya (1999)")))
     return n_ok, n_no, n_na
