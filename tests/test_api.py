@@ -82,6 +82,8 @@ def test_run_many_and_open_results_and_the_plot_command(fmu_dir, tmp_path):
     runs = tlp.run_many(["light-hull", tlp.scenario("light-hull", hull={"CD": 0.5})], tmp_path / "batch",
                         fmu_dir=fmu_dir, run={"duration": 2.0})
     assert [r.status for r in runs] == ["completed", "completed"]
+    one = tlp.run_many("light-hull", tmp_path / "one", fmu_dir=fmu_dir, figure=False, run={"duration": 1.0})
+    assert len(one) == 1 and one[0].scenario.name == "light-hull"      # a name, not its characters
     assert runs[1].scenario["hull"]["CD"] == 0.5 and runs[0].scenario["hull"]["CD"] != 0.5
     assert main(["plot", str(runs[0].folder), "--out", str(tmp_path / "f.png")]) == 0
     assert (tmp_path / "f.png").stat().st_size > 10000
@@ -135,6 +137,10 @@ def test_the_elevation_at_named_points_is_the_runs_own_sea(sea, fmu_dir, tmp_pat
                                atol=1e-9)
     assert list(ds.point_y_m.values) == [0.0, pytest.approx(half)]
     assert main(["run", "case1", "--duration", "1", "--elevation-at", "0,x", "--out", str(tmp_path / "bad")]) == 2
+    # a point that is not finite is refused before the run: nothing is written
+    with pytest.raises(ValueError, match="give finite positions"):
+        tlp.run("case1", tmp_path / "nan", fmu_dir=fmu_dir, elevation_at=[float("nan")])
+    assert not (tmp_path / "nan").exists()
 
 
 def test_the_plot_command_draws_the_tendon_loads_where_there_are_snapshots(sea):
