@@ -38,13 +38,16 @@ def main():
     ap.add_argument("--long", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="results/extremes_validation")
+    ap.add_argument("--long-cut", type=float, default=None,
+                    help="the long runs' start-up cut [s] (default: the short ensemble's; give the one the long runs "
+                         "were made with to analyse them again)")
     ap.add_argument("--figure", default="docs/figures/extremes_validation.png")
     a = ap.parse_args()
     out = Path(a.out)
     base = load_scenario(a.case)
     short = run_ensemble(expand(base.with_overrides({"run": {"duration": a.short_duration}}),
                                 list(range(1, a.short + 1))), out / "short", workers=a.workers, mpm_durations=(D,))
-    cut = short["transient_s"]
+    cut = short["transient_s"] if a.long_cut is None else a.long_cut
     longs = run_ensemble(expand(base.with_overrides({"run": {"duration": D + cut}}),
                                 list(range(1001, 1001 + a.long))), out / "long", workers=a.workers,
                          transient=cut, mpm_durations=(D,))

@@ -96,8 +96,9 @@ def test_a_small_ensemble_says_why_each_method_gave_no_estimate():
     text = "\n".join(extremes_table([g], (D,)))
     assert "runs    none: too few run maxima: 4" in text
     assert "tension_min over 10800 s: no validated method (runs) gave an estimate" in text
+    assert "surge_max over 10800 s: no validated method (blocks, pot) gave an estimate" in text
     assert "(extrapolated; not validated for this extreme)" in text
-    assert "tension_max over 10800 s:" in text and "by rice" in text
+    assert "tension_max over 10800 s: no validated method (blocks, pot) gave an estimate" in text
 
 
 def _narrow(n, T, rng):

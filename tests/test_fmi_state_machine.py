@@ -95,6 +95,31 @@ def test_steps_that_are_not_finite_and_positive_are_discarded_and_leave_the_stat
     assert fmu.status(fmu.f.doStep, 0.05, 0.05) == "ok"
 
 
+def test_a_step_too_long_or_a_time_that_jumps_is_discarded_and_leaves_the_state(fmu):
+    """doStep(0, 1e6) would run for hours in one call; a current time 100 s ahead or back at 0 is not
+    where the last step ended. Each is fmi2Discard with a message, and nothing is integrated."""
+    fmu.start()
+    assert fmu.status(fmu.f.doStep, 0.0, 1e6) == "discard" and "at most 100 s" in fmu.log[-1]
+    assert fmu.status(fmu.f.doStep, 0.0, 0.05) == "ok"
+    before = fmu.outputs()
+    for t in (100.05, 0.0, 0.05 + 1e-3):
+        assert fmu.status(fmu.f.doStep, t, 0.05) == "discard", t
+        assert "the last step ended at t = 0.05 s" in fmu.log[-1] and "may not jump" in fmu.log[-1]
+        assert fmu.outputs() == before
+    assert fmu.status(fmu.f.doStep, 0.05, 0.05) == "ok"
+    assert fmu.status(fmu.f.doStep, 0.1 + 1e-13, 0.05) == "ok"     # a master's rounding is not a jump
+
+
+def test_an_invalid_value_reference_or_an_output_set_is_named(fmu):
+    fmu.start()
+    assert fmu.status(fmu.f.getReal, [99999]) == "fatal"
+    assert any("value reference 99999 is not a variable" in m for m in fmu.log[-2:]), fmu.log[-2:]
+    out = next(v for v in fmu.md.modelVariables if v.causality == "output" and v.type == "Real")
+    assert fmu.status(fmu.f.setReal, [out.valueReference], [1.0]) == "fatal"
+    said = f"{out.name} (value reference {out.valueReference}) is an output: it cannot be set"
+    assert any(said in m for m in fmu.log[-2:]), fmu.log[-2:]
+
+
 def test_calls_in_the_wrong_state_are_refused(fmu):
     assert fmu.status(fmu.f.doStep, 0.0, 0.05) == "discard"
     assert "doStep in instantiated" in fmu.log[-1]

@@ -39,11 +39,12 @@ def test_case2_starts_at_its_tilted_equilibrium(built_fmus):
         assert s.get(["pitch"])["pitch"] == pytest.approx(e.pitch, abs=1e-9)
 
 
-def drive(s, n, steps, h=0.05):
+def drive(s, n, steps, h=0.05, k0=0):
+    """``steps`` steps from step ``k0`` (the time goes on where the last step ended, as FMI 2.0 asks)."""
     vin = s.vrs(["eta", "eta_rate"] + strip_names(n, "u") + strip_names(n, "du"))
     vout = s.vrs(["hinge_x", "hinge_y", "pitch", "pitch_rate", "reaction_fx", "reaction_fy", "dy_dfy"])
     rows = []
-    for k in range(steps):
+    for k in range(k0, k0 + steps):
         t = k * h
         u = 0.5 * math.cos(0.6 * t)
         du = -0.3 * math.sin(0.6 * t)
@@ -82,9 +83,9 @@ def test_state_saved_stepped_restored_stepped_is_identical(built_fmus, build_con
         s.set(dict(hinge_fx=s.get(["tension_demand"])["tension_demand"]))
         drive(s, n, 5)
         st = s.get_state()
-        first = drive(s, n, 10)
+        first = drive(s, n, 10, k0=5)
         s.set_state(st)
-        again = drive(s, n, 10)
+        again = drive(s, n, 10, k0=5)
         assert np.array_equal(first, again)
         # and once more through serialisation
         s.free_state(st)

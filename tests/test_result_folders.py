@@ -205,3 +205,22 @@ def test_a_symlink_at_every_name_a_run_writes_is_never_followed(tmp_path, fmu_di
     assert all(v.read_text() == "mine" for v in victims.values())
     assert not (tmp_path / "victim-lock").exists()
     assert not any((out / n).is_symlink() for n in names)
+
+
+def test_a_folder_an_earlier_version_wrote_is_still_its_own(tmp_path):
+    """Before manifests: a run folder whose run.json this tool wrote (its hash, versions and status) is
+    adopted, so a rerun of the same scenario goes on and another is refused as another run; a folder
+    whose run.json another tool wrote is not."""
+    from orchestrator.app.api import check_out_dir
+    sc = load_scenario("case1")
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "timeseries.csv").write_text("time_s\n0\n")
+    (out / "run.json").write_text(json.dumps({"status": "completed", "versions": {}, "solver": "cosimulation",
+                                              "scenario_sha256": sc.identity()}))
+    check_out_dir(out, sc)
+    with pytest.raises(OutDirError, match="holds the results of another run"):
+        check_out_dir(out, sc.with_overrides({"run": {"duration": 100.0}}))
+    (out / "run.json").write_text(json.dumps({"status": "done", "tool": "other"}))
+    with pytest.raises(OutDirError, match="which this tool did not write"):
+        check_out_dir(out, sc)

@@ -33,13 +33,14 @@ def test_validate_and_shared_interface(built_fmus, build_config, name):
         assert s.variables["hinge_fx"].unit == "N" and s.variables["dy_dfy"].unit == "m/N"
 
 
-def drive(slave, n, steps, h=0.05, fy=lambda k: 1e5 * np.sin(0.3 * k), u=0.5):
+def drive(slave, n, steps, h=0.05, fy=lambda k: 1e5 * np.sin(0.3 * k), u=0.5, k0=0):
+    """``steps`` steps from step ``k0`` (the time goes on where the last step ended, as FMI 2.0 asks)."""
     vr_in = slave.vrs(["hinge_fx", "hinge_fy"] + [f"node[{i}].u" for i in range(1, n + 1)])
     _, outs = interface_names(n)
     vr_out = slave.vrs(outs)
     rows = []
-    for k in range(steps):
-        slave.set_real(vr_in, [T, fy(k)] + [u] * n)
+    for k in range(k0, k0 + steps):
+        slave.set_real(vr_in, [T, fy(k - k0)] + [u] * n)
         slave.do_step(k * h, h)
         rows.append(slave.get_real(vr_out))
     return np.array(rows)
@@ -52,9 +53,9 @@ def test_state_saved_stepped_restored_stepped_is_identical(built_fmus, build_con
         s.initialize(0.0, dict(initial_top_offset=2.0), inputs=dict(hinge_fx=T))
         drive(s, n, 10)
         st = s.get_state()
-        first = drive(s, n, 20)
+        first = drive(s, n, 20, k0=10)
         s.set_state(st)
-        again = drive(s, n, 20)
+        again = drive(s, n, 20, k0=10)
         assert np.array_equal(first, again)
         s.free_state(st)
 

@@ -54,6 +54,12 @@ INSTANTIATED, INITIALISING, STEPPING, TERMINATED, FAILED = (
 CODE_VERSION = __name__.split(".")[0]
 
 
+MAX_COMMUNICATION_STEP = 100.0
+"""The longest doStep an FMU takes [s]: a longer one is refused (fmi2Discard). Its bodies take internal
+substeps of milliseconds, so one call of 10^6 s would run for hours; a master takes several steps
+instead (the orchestrator's macro step is at most 1 s)."""
+
+
 class FmiCallRefused(RuntimeError):
     """An FMI call the standard does not allow here; logged, then fmi2Fatal (pythonfmu 0.7)."""
 
@@ -115,13 +121,18 @@ def _guard(name: str, fn):
         def call(self, current_time, step_size):
             if self._fmi_state is not STEPPING:
                 return self._refuse_step(f"doStep in {self._fmi_state}")
-            if self._nonfinite or not (step_size > 0.0 and math.isfinite(step_size) and math.isfinite(current_time)):
+            if self._nonfinite or not (0.0 < step_size <= MAX_COMMUNICATION_STEP and math.isfinite(current_time)) \
+                    or (self._t_next is not None and abs(current_time - self._t_next) > 1e-6 * step_size
+                        + 1e-9 * abs(current_time)):
                 return self._refuse_step(self._step_refusal(current_time, step_size))
             try:
-                return fn(self, current_time, step_size)
+                done = fn(self, current_time, step_size)
             except BaseException as exc:
                 _on_fatal(self, name, exc)
                 raise
+            if done is not False:
+                self._t_next = current_time + step_size
+            return done
     elif name.startswith("set_") and name != "setup_experiment":
         def call(self, vrs, values):
             try:
@@ -143,7 +154,10 @@ def _guard(name: str, fn):
                     raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
                 if restoring and type(args[0]) is not dict and isinstance(args[0], (_RefusedState, _Deserialized)):
                     self._check_restorable(args[0])
-                return fn(self, *args)
+                out = fn(self, *args)
+                if restoring:
+                    self._t_next = None        # the restored state's own time: the next step says it
+                return out
             except BaseException as exc:
                 _on_fatal(self, name, exc)
                 raise
@@ -217,6 +231,7 @@ class TlpSlave(Fmi2Slave):
         self._fmi_state = INSTANTIATED
         self._nonfinite: dict[int, float] = {}     # inputs set to NaN or inf, refused at the next step
         self._fixed_vrs: frozenset | None = None
+        self._t_next: float | None = None          # where the next doStep must start (None: anywhere)
         super().__init__(**kwargs)
         self._units: dict[str, str] = {}
         self._bounds: dict[str, tuple] = {}         # name -> (min, max) written to the model description
@@ -351,9 +366,20 @@ class TlpSlave(Fmi2Slave):
                 self._plans[key] = plan
         return plan
 
+    def _unknown(self, vrs, setting: bool) -> None:
+        """Name an invalid value reference, or an output set, instead of pythonfmu's KeyError/TypeError."""
+        for vr in vrs:
+            v = self.vars.get(vr)
+            if v is None:
+                raise FmiCallRefused(f"value reference {vr} is not a variable of {type(self).__name__} (its model "
+                                     f"description lists 0 to {max(self.vars)})")
+            if setting and v.causality not in (Fmi2Causality.input, Fmi2Causality.parameter):
+                raise FmiCallRefused(f"{v.name} (value reference {vr}) is an {v.causality.name}: it cannot be set")
+
     def get_real(self, vrs):
         plan = self._plan(vrs)
         if not plan:
+            self._unknown(vrs, False)
             self._refresh()
             return super().get_real(vrs)
         plan, need = plan
@@ -378,6 +404,7 @@ class TlpSlave(Fmi2Slave):
                     self._nonfinite[vr] = v
         plan = self._plan(vrs, setting=True)
         if not plan:
+            self._unknown(vrs, True)
             return super().set_real(vrs, values)
         for attr, pos, ix in plan:
             if ix is None:
@@ -425,6 +452,14 @@ class TlpSlave(Fmi2Slave):
             return f"doStep({current_time!r}, {step_size!r}): the time and the step must be finite"
         if step_size <= 0.0:
             return f"doStep at t = {current_time:g} s with a step of {step_size!r} s: the step must be > 0"
+        if step_size > MAX_COMMUNICATION_STEP:
+            return (f"doStep at t = {current_time:g} s with a step of {step_size:g} s: at most "
+                    f"{MAX_COMMUNICATION_STEP:g} s per communication step (a longer one would run for hours in one "
+                    f"call; take several)")
+        if self._t_next is not None and abs(current_time - self._t_next) > 1e-6 * step_size + 1e-9 * abs(current_time):
+            return (f"doStep at t = {current_time!r} s, but the last step ended at t = {self._t_next!r} s: the "
+                    f"communication time may not jump or go back (FMI 2.0: each step starts where the last ended; "
+                    f"restore a saved state to go back)")
         if self._nonfinite:
             vr, v = next(iter(self._nonfinite.items()))
             return (f"input {self.vars[vr].name} = {v!r} is not finite"

@@ -97,7 +97,7 @@ def _why_no_pot(pot: dict, n_peaks: int, n_records: int) -> str:
             f"{MIN_EXCEEDANCES} needed")
     if n_peaks * (1.0 - POT_QUANTILE) < MIN_EXCEEDANCES:
         text += (f"; {per:.1f} cycles per record: a slow narrow-band response, whose cycles are too few to "
-                 f"decluster into enough peaks (use runs, or longer records)")
+                 f"decluster into enough peaks (fall back on blocks or runs, or longer records)")
     return text
 
 

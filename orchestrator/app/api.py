@@ -62,8 +62,13 @@ def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False, solver: str 
     run (other scenario settings or another solver) unless ``overwrite`` (then only the files that run
     wrote are replaced): no run silently replaces another, or a user's file. A rerun of the same scenario
     into its folder is allowed (it writes the same results)."""
-    from orchestrator.app.ownership import check_owned
-    check_owned(Path(out), "run", writes=writes, identity=run_identity(sc, solver), overwrite=overwrite)
+    from orchestrator.app.ownership import check_owned, legacy_manifest
+
+    def adopt(folder):
+        solver_of = {"cosimulation": "cosim", "monolithic": "monolithic"}
+        return legacy_manifest(folder, "run.json", ("scenario_sha256", "versions", "status"), "run", RESULT_FILES,
+                               lambda d: f"{solver_of.get(d.get('solver'), d.get('solver'))}:{d['scenario_sha256']}")
+    check_owned(Path(out), "run", writes=writes, identity=run_identity(sc, solver), overwrite=overwrite, adopt=adopt)
 
 
 def _check_bool(name: str, value) -> bool:

@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 __all__ = ["MANIFEST", "FolderBusyError", "FolderLock", "read_manifest", "write_manifest", "check_owned",
+           "legacy_manifest",
            "publish", "private_folder", "remove_stale_partials", "deferred_interrupt"]
 
 MANIFEST = ".tlp-cosim-manifest.json"
@@ -182,8 +183,25 @@ def _entries(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
 
 
+def legacy_manifest(folder, marker: str, keys, kind: str, files, identity=None) -> dict | None:
+    """The manifest of a folder this tool wrote before it kept manifests: ``marker`` (a JSON file) holds
+    all of ``keys``, as only this tool's own writes it; its owned ``files`` are those of ``kind``.
+    ``identity`` (a function of the marker's data) gives what it ran. None if the folder is not such."""
+    p = Path(folder) / marker
+    if p.is_symlink() or not p.is_file():
+        return None
+    try:
+        data = json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or not all(k in data for k in keys):
+        return None
+    return {"tool": "tlp-cosim", "kind": kind, "files": list(files), "legacy": True,
+            "identity": identity(data) if identity else ""}
+
+
 def check_owned(folder, kind: str, writes=(), identity: str | None = None, overwrite: bool = False,
-                same_identity_ok: bool = True) -> dict | None:
+                same_identity_ok: bool = True, adopt=None) -> dict | None:
     """Refuse (:class:`~orchestrator.app.runner.OutDirError`) a folder a ``kind`` command may not write:
 
     * entries this tool did not write (no manifest lists them): named, whatever ``overwrite`` says, if
@@ -192,6 +210,7 @@ def check_owned(folder, kind: str, writes=(), identity: str | None = None, overw
     * a manifest of another kind of command;
     * a manifest of the same kind for another ``identity`` (other settings), unless ``overwrite``.
 
+    ``adopt(folder)`` may give the manifest of a folder an earlier version wrote (:func:`legacy_manifest`).
     Returns the manifest (None for a new or empty folder)."""
     from orchestrator.app.runner import OutDirError
     folder = Path(folder)
@@ -201,6 +220,8 @@ def check_owned(folder, kind: str, writes=(), identity: str | None = None, overw
         raise OutDirError(f"result folder {folder}: cannot be written: it is a file")
     present = _entries(folder)
     man = read_manifest(folder)
+    if man is None and adopt is not None:
+        man = adopt(folder)          # written by an earlier version, before manifests: still the tool's
     if man is None:
         if present:
             raise OutDirError(f"result folder {folder}: holds {_names(present)}, which this tool did not write: "

@@ -60,8 +60,7 @@ EXTREMES = [("surge_max", "hull_surge_m", 1.0, "m"), ("tension_max", "top_tensio
             ("tension_min", "top_tension_N", -1.0, "N")]
 # the methods the validation against 3-hour runs supports for each extreme (docs/ensembles.md,
 # benchmarks/bench_extremes_validation.py); a summary leads with the most conservative of them
-VALIDATED_METHODS = {"surge_max": ("runs", "blocks", "pot"), "tension_max": ("runs", "blocks", "pot", "rice"),
-                     "tension_min": ("runs",)}
+VALIDATED_METHODS = {"surge_max": ("blocks", "pot"), "tension_max": ("blocks", "pot"), "tension_min": ("runs",)}
 # the responses whose ensemble-averaged PSD is reported
 PSD_RESPONSES = [("hull_surge_m", "surge_m", "m"), ("hull_pitch_rad", "pitch_rad", "rad"),
                  ("top_tension_N", "tension_N", "N")]
@@ -499,6 +498,24 @@ ENSEMBLE_FILES = ("summary.csv", "ensemble_statistics.csv", "psd.csv", "ensemble
 """What an ensemble writes into its folder (its manifest lists them; orchestrator/app/ownership.py)."""
 
 
+def _legacy_ensemble(folder: Path) -> dict | None:
+    """The manifest of an ensemble folder an earlier version wrote (before manifests): its
+    ``ensemble.json``, or, for one interrupted before writing it, nothing but the ensemble's names with
+    ``runs/`` holding realisation folders only."""
+    from orchestrator.app.ownership import legacy_manifest
+    man = legacy_manifest(folder, "ensemble.json", ("realisations", "transient_s", "completed"), "ensemble",
+                          ENSEMBLE_FILES)
+    if man is not None:
+        return man
+    runs = Path(folder) / "runs"
+    names = [p.name for p in Path(folder).iterdir() if not p.name.startswith(".")]
+    if runs.is_dir() and not runs.is_symlink() and set(names) <= set(ENSEMBLE_FILES) and all(
+            p.is_dir() and (p / "summary.json").is_file() for p in runs.iterdir() if not p.name.startswith(".")):
+        return {"tool": "tlp-cosim", "kind": "ensemble", "files": list(ENSEMBLE_FILES), "legacy": True,
+                "identity": ""}
+    return None
+
+
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                  transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
                  mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
@@ -513,7 +530,7 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     with FolderLock(out, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)") as lock:
         for note in lock.notes:
             log(f"ensemble: note: {note}")
-        check_owned(out, "ensemble", writes=ENSEMBLE_FILES)
+        check_owned(out, "ensemble", writes=ENSEMBLE_FILES, adopt=_legacy_ensemble)
         out.mkdir(parents=True, exist_ok=True)
         # claimed before the first run: an interrupted ensemble's folder is still its own on a rerun
         write_manifest(out, "ensemble", ENSEMBLE_FILES, describe=f"ensembles of {base.name}")

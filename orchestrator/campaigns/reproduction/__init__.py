@@ -70,12 +70,14 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
               fmu_dir: str | Path | None = None) -> Path:
     """Run the study, analyse it and write ``out/report.md``, ``report.html``, ``results.json``,
     ``statistics.csv`` and ``figures/``; returns the report's path."""
-    from orchestrator.app.ownership import FolderLock, check_owned, write_manifest
+    from orchestrator.app.ownership import FolderLock, check_owned, legacy_manifest, write_manifest
     out = Path(out)
     with FolderLock(out, f"tlp-cosim reproduce ({study}{', quick' if quick else ''})") as lock:
         for note in lock.notes:
             log(f"reproduce: note: {note}")
-        check_owned(out, "reproduce", writes=REPRODUCE_FILES)
+        check_owned(out, "reproduce", writes=REPRODUCE_FILES,
+                    adopt=lambda f: legacy_manifest(f, "results.json", ("study", "claims", "settings"), "reproduce",
+                                                    REPRODUCE_FILES))
         out.mkdir(parents=True, exist_ok=True)
         write_manifest(out, "reproduce", REPRODUCE_FILES, describe=f"study {study}{' (quick)' if quick else ''}")
         return _reproduce(out, quick, jobs, study, log, fmu_dir)
