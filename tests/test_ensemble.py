@@ -52,6 +52,14 @@ def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
         assert row["tension_fatigue_damage_per_year"] == pytest.approx(want["damage_per_year"], rel=1e-9)
 
 
+def test_workers_are_bounded_by_the_realisations_and_the_cores(fmu_dir, tmp_path):
+    said = []
+    info = run_ensemble(expand(base(), [1]), tmp_path / "ens", workers=256, transient=TRANSIENT, fmu_dir=fmu_dir,
+                        log=said.append)
+    assert info["completed"] == 1
+    assert f"ensemble: 1 worker for 1 realisation on {os.cpu_count()} cores (--workers 256)" in said
+
+
 def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_path):
     # a hull allowed only 0.01 rad of pitch: Hs 9 m breaks that within 8 s, Hs 0.5 m does not
     reals = expand(base().with_overrides({"hull": {"max_pitch": 0.01}}), [1], [0.5, 9.0])

@@ -94,3 +94,13 @@ def test_a_non_editable_install_on_python_310_builds_documented_fmus_and_runs_fr
     assert (work / "run" / "timeseries.csv").is_file()
     v = subprocess.run([cli, "--version"], capture_output=True, text=True, env=env)
     assert "Python 3.10" in v.stdout
+
+
+def test_built_fmus_follow_the_umask(built_fmus):
+    """Built under the suite's umask, the FMUs and build-info.json have the mode an ordinary file would:
+    not mkstemp's 0600."""
+    import stat
+    from orchestrator.app.atomic import umask_mode
+    folder = built_fmus["waves"].parent
+    for p in [*built_fmus.values(), folder / "build-info.json"]:
+        assert stat.S_IMODE(p.stat().st_mode) == umask_mode(), p

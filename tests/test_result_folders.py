@@ -224,3 +224,26 @@ def test_a_folder_an_earlier_version_wrote_is_still_its_own(tmp_path):
     (out / "run.json").write_text(json.dumps({"status": "done", "tool": "other"}))
     with pytest.raises(OutDirError, match="which this tool did not write"):
         check_out_dir(out, sc)
+
+
+def test_damaged_result_files_are_named(tmp_path):
+    """A run.json that holds a list, or is not JSON, and a timeseries.csv that is empty or has no time
+    column: one message naming the file, not an internal error."""
+    import orchestrator as tlp
+    out = tmp_path / "r"
+    out.mkdir()
+    for text in ("[1, 2]", "not json", '{"a": 1}'):
+        (out / "run.json").write_text(text)
+        with pytest.raises(ValueError, match=r"run.json: not a run.json of this tool"):
+            tlp.open_results(out)
+    from orchestrator.app.result_dataset import read_timeseries
+    for text in ("", "a,b\n1,2\n"):
+        (out / "timeseries.csv").write_text(text)
+        with pytest.raises(ValueError, match=r"timeseries.csv: not a time series of this tool"):
+            read_timeseries(out)
+
+
+def test_numpy_numbers_are_taken_as_the_numbers_they_are():
+    import orchestrator as tlp
+    sc = tlp.scenario("case1", waves={"seed": np.int64(5), "Hs": np.float64(6.0)})
+    assert sc["waves"]["seed"] == 5 and type(sc["waves"]["seed"]) is int and sc["waves"]["Hs"] == 6.0

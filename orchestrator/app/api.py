@@ -38,7 +38,7 @@ def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
     if isinstance(source, Scenario):
         sc = source
     elif isinstance(source, dict):
-        sc = scenario_from_data(source, "dict")
+        sc = scenario_from_data(_plain(source), "dict")
     else:
         sc = load_scenario(str(source))
     if not sections:
@@ -47,8 +47,21 @@ def scenario(source: str | Scenario | dict = "case1", **sections) -> Scenario:
     for s, values in sections.items():
         if s not in data:
             raise ValueError(f"unknown section {s!r}: allowed {', '.join(data)}")
-        data[s].update(values)
+        if not isinstance(values, dict):
+            raise ValueError(f"section {s!r}: give its keys as a dict, not {type(values).__name__}")
+        data[s].update(_plain(values))
     return scenario_from_data(data, sc.origin)
+
+
+def _plain(values):
+    """numpy scalars (a seed of ``np.int64``, an Hs of ``np.float64``) as the Python numbers they are, so
+    that the strict types take them; anything else as it is (a numpy bool stays refused as a number)."""
+    import numpy as np
+    if isinstance(values, dict):
+        return {k: _plain(v) for k, v in values.items()}
+    if isinstance(values, (np.integer, np.floating)):
+        return values.item()
+    return values
 
 
 def run_identity(sc: Scenario, solver: str) -> str:
@@ -107,7 +120,13 @@ class Results:
         p = self.folder / "run.json"
         if not p.is_file():
             raise FileNotFoundError(f"{self.folder}: no run.json (not a result folder)")
-        return json.loads(p.read_text())
+        try:
+            doc = json.loads(p.read_text())
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise ValueError(f"{p}: not a run.json of this tool ({type(exc).__name__}: {exc})") from None
+        if not isinstance(doc, dict) or "status" not in doc or "scenario" not in doc:
+            raise ValueError(f"{p}: not a run.json of this tool (it holds no status and scenario)")
+        return doc
 
     @property
     def status(self) -> str:

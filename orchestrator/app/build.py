@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 import fmus
+from orchestrator.app.atomic import umask_mode
 
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 DEFAULT_OUT = Path("build") / "fmus"
@@ -271,6 +272,7 @@ def _write_atomic(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     with os.fdopen(fd, "w") as f:
         f.write(text)
+    os.chmod(tmp, umask_mode())
     os.replace(tmp, path)
 
 
@@ -294,6 +296,7 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
             path = Path(FmuBuilder.build_FMU(script, dest=Path(private) / final.name, project_files=[pkg],
                                              newargs=spec.init_args(config), **_FMU_OPTIONS))
             add_documentation(path, (FMU_INTROS / f"{spec.name}.html").read_text())
+            os.chmod(path, umask_mode())     # mkstemp's 0600 would keep a worker of another user out
             os.replace(path, final)
         built[spec.name] = final
         log(f"built {spec.name:8s} -> {final}")

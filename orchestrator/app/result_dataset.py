@@ -50,7 +50,13 @@ def read_timeseries(folder: Path):
     path = Path(folder) / "timeseries.csv"
     if not path.is_file():
         return None
-    return pd.read_csv(path).set_index("time_s")
+    try:
+        ts = pd.read_csv(path)
+    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not a time series of this tool ({' '.join(str(exc).split())})") from None
+    if "time_s" not in ts.columns:
+        raise ValueError(f"{path}: not a time series of this tool (no time_s column)")
+    return ts.set_index("time_s")
 
 
 def read_tendon_shape(folder: Path):

@@ -601,7 +601,12 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
                 raise SetupError(f"--scheduler {scheduler}: cannot connect ({type(exc).__name__}: "
                                  f"{' '.join(str(exc).split())[:200]})") from None
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+            # no more processes than realisations to run or cores to run them on
+            n_workers = max(1, min(int(workers), len(todo), os.cpu_count() or 1))
+            if n_workers < workers:
+                log(f"ensemble: {n_workers} worker{'s' if n_workers > 1 else ''} for {len(todo)} realisation"
+                    f"{'s' if len(todo) > 1 else ''} on {os.cpu_count()} cores (--workers {workers})")
+            cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                    dashboard_address=":0", silence_logs=40)
             client = Client(cluster)
         try:
