@@ -147,3 +147,17 @@ def test_the_plot_command_draws_the_tendon_loads_where_there_are_snapshots(sea):
     assert main(["plot", str(sea.folder)]) == 0
     assert (sea.folder / "summary.png").stat().st_size > 10000
     assert (sea.folder / "tendon_loads.png").stat().st_size > 10000
+
+
+def test_the_applied_sea_is_recorded_with_its_resolved_values(fmu_dir, tmp_path):
+    """JONSWAP with gamma = 0 (DNV's value) and Tp = 0 (the PM peak of its Hs): run.json and results.nc
+    carry the values applied, not the zeros given."""
+    from fmus.waves.spectra import PiersonMoskowitz, dnv_gamma
+    r = tlp.run("case1", tmp_path / "j", fmu_dir=fmu_dir, figure=False, run={"duration": 1.0},
+                waves={"spectrum": "jonswap", "gamma": 0.0, "Tp": 0.0, "Hs": 6.0})
+    sea = r.run_json["applied_sea"]
+    tp = 2 * math.pi / PiersonMoskowitz(6.0).peak_frequency
+    assert sea["Tp_s"] == pytest.approx(tp) and sea["gamma"] == pytest.approx(dnv_gamma(6.0, tp))
+    assert sea["peak_frequency_Hz"] == pytest.approx(1 / tp) and sea["Hs_m"] == 6.0 and sea["seed"] == 1
+    ds = r.dataset
+    assert ds.attrs["applied_sea_gamma"] == pytest.approx(sea["gamma"]) and ds.attrs["applied_sea_Tp_s"] == sea["Tp_s"]

@@ -126,3 +126,14 @@ def test_the_fallback_for_a_slow_narrow_band_response_gives_an_estimate_that_cov
     assert math.isnan(e["pot_mpm_10800s"]) and "narrow-band" in e["pot_reason"]
     assert e["runs_reason"] == ""
     assert e["runs_mpm_10800s_ci_lo"] <= true <= e["runs_mpm_10800s_ci_hi"], (true, e["runs_mpm_10800s"])
+
+
+def test_a_grid_of_what_the_sea_does_not_take_is_refused():
+    """A tabulated sea takes its Hs from its table: a grid of Hs would be the same runs under other names."""
+    from orchestrator.campaigns.ensemble import expand
+    sc = load_scenario("case1").with_overrides({"waves": {"spectrum": "table", "spectrum_table": "0.05:10,0.1:20,0.15:5"}})
+    with pytest.raises(ValueError, match="takes its Hs from its spectrum_table, so every Hs would be the same runs"):
+        expand(sc, [1], [6.0, 9.0])
+    with pytest.raises(ValueError, match="does not take a peak period"):
+        expand(load_scenario("case1"), [1], None, [10.0, 12.0])
+    assert len(expand(sc, [1, 2])) == 2

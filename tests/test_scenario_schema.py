@@ -137,7 +137,8 @@ def test_the_sea_and_the_static_equilibrium_are_checked_before_any_fmu(tmp_path,
     empty.mkdir()
     cases = [
         ("[waves]\nspectrum = 'bretschneider'\n", "waves.spectrum = 'bretschneider' is not a known choice"),
-        ("[waves]\nspectrum = 'jonswap'\nTp = 0.5\n", "waves.omega_max"),
+        ("[waves]\nspectrum = 'jonswap'\nTp = 0.5\nHs = 0.01\n", "waves.omega_max"),
+        ("[waves]\nspectrum = 'jonswap'\nTp = 3.0\nHs = 15.0\n", "waves.Hs = 15.0 m is too steep for its peak period"),
         ("[waves]\nspectrum = 'jonswap'\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
         ("[waves]\ngamma = 2.0\n", "waves.gamma = 2.0 applies to jonswap only"),
         ("[waves]\nTp = 12.0\n", "waves.Tp = 12.0 s applies to jonswap only"),

@@ -205,3 +205,19 @@ def test_a_given_elevation_record_is_reproduced_and_a_table_spectrum_keeps_its_e
         make_wave_field({**v, "spectrum": "jonswap", "spectrum_table": table})
     with pytest.raises(ParameterError, match="uniformly"):
         make_wave_field({**v, "spectrum": "series", "elevation_series": "0:0 1:1 3:0 4:1 5:0 6:1 7:0 8:1"})
+
+
+def test_a_sea_steeper_than_dnvs_limit_is_refused():
+    """DNV-RP-C205 3.5.5.4: 2 pi Hs / (g Tp^2) at most 1/15 up to Tp = 8 s, 1/25 from 15 s. Hs 15 m at
+    Tp 3 s would break; the paper's PM sea of Hs 9 m (Tp 15 s, steepness 0.026) and a JONSWAP of Hs 9 m at
+    12 s (0.040 against 0.051) do not."""
+    from fmus.waves.wave_field import steepness_limit
+    with pytest.raises(ParameterError, match="too steep for its peak period"):
+        make_spectrum("jonswap", 15.0, 3.0)
+    assert steepness_limit(8.0) == pytest.approx(1 / 15) and steepness_limit(15.0) == pytest.approx(1 / 25)
+    assert steepness_limit(11.5) == pytest.approx(0.5 * (1 / 15 + 1 / 25))
+    make_spectrum("jonswap", 9.0, 12.0)
+    hs_max = steepness_limit(10.0) * 9.81 * 100.0 / (2 * math.pi)
+    make_spectrum("jonswap", 0.999 * hs_max, 10.0)
+    with pytest.raises(ParameterError):
+        make_spectrum("jonswap", 1.001 * hs_max, 10.0)

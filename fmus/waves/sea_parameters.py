@@ -14,7 +14,7 @@ from fmus.waves.current import CurrentProfile
 from fmus.waves.spectra import TabulatedSpectrum, parse_pairs
 from fmus.waves.wave_field import WaveField, make_spectrum, regular_wave, wave_from_series
 
-__all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters"]
+__all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters", "applied_sea"]
 
 SEA_STATES = ("pierson-moskowitz", "jonswap", "regular", "table", "series")
 
@@ -87,6 +87,39 @@ def make_wave_field(values: dict) -> WaveField:
         spectrum = None if v["Hs"] == 0.0 else make_spectrum(kind, v["Hs"], v["Tp"], v["gamma"], v["g"])
     return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"],
                      seed=int(v["seed"]), frequency_rule=v["frequency_rule"], **common)
+
+
+def applied_sea(values: dict) -> dict:
+    """The sea as :func:`make_wave_field` makes it from ``values``, in numbers a reader needs (None where a
+    value does not apply): ``spectrum``; ``Hs_m`` (the table's or the record's own, 4 sqrt(m0), where
+    ``waves.Hs`` is not used); ``Tp_s`` and ``peak_frequency_Hz`` (resolved: JONSWAP's Tp = 0 is the PM
+    peak of its Hs, the table's peak is its largest ordinate); ``gamma`` (resolved: 0 is DNV's value);
+    ``seed``; ``steepness`` (2 pi Hs / (g Tp^2))."""
+    kind = values["spectrum"]
+    out = {"spectrum": kind, "Hs_m": None, "Tp_s": None, "peak_frequency_Hz": None, "gamma": None,
+           "seed": int(values["seed"]), "steepness": None}
+    g = float(values["g"])
+    if kind == "series":
+        import numpy as np
+        _t, eta = parse_pairs("elevation_series", values["elevation_series"], "t:eta (s, m)")
+        out["Hs_m"] = float(4.0 * np.std(eta))
+        return out
+    if kind == "table":
+        spec = TabulatedSpectrum(*parse_pairs("spectrum_table", values["spectrum_table"], "f:S (Hz, m2/Hz)"))
+        hs, wp = float(spec.Hs), float(spec.peak_frequency)
+    elif kind == "regular" or values["Hs"] == 0.0:
+        hs = float(values["Hs"])
+        wp = 2 * math.pi / float(values["Tp"]) if kind == "regular" and values["Tp"] > 0 else None
+    else:
+        spec = make_spectrum(kind, values["Hs"], values["Tp"], values["gamma"], g)
+        hs, wp = float(values["Hs"]), float(spec.peak_frequency)
+        if kind == "jonswap":
+            out["gamma"] = float(spec.gamma)
+    out["Hs_m"] = hs
+    if wp:
+        tp = 2 * math.pi / wp
+        out.update(Tp_s=tp, peak_frequency_Hz=wp / (2 * math.pi), steepness=2 * math.pi * hs / (g * tp * tp))
+    return out
 
 
 def declare_sea_parameters(slave, prefix: str = "", what: str = ""):

@@ -90,11 +90,33 @@ def make_spectrum(kind: str, Hs: float, Tp: float = 0.0, gamma: float = 3.3, g: 
         return PiersonMoskowitz(Hs, g=g)
     if Tp == 0.0:
         Tp = 2 * math.pi / PiersonMoskowitz(Hs, g=g).peak_frequency
+    check_steepness(Hs, Tp, g)
     if gamma == 0.0:
         gamma = dnv_gamma(Hs, Tp)
     elif gamma < 1.0:
         raise ParameterError("gamma", gamma, "0 (the DNV-RP-C205 / IEC 61400-3 value for Hs and Tp) or [1, 20]")
     return Jonswap(Hs, Tp, gamma)
+
+
+def steepness_limit(Tp: float) -> float:
+    """DNV-RP-C205's limit of the average steepness ``S_p = 2 pi Hs / (g Tp^2)`` of a sea state: 1/15 for
+    Tp up to 8 s, 1/25 from 15 s, linear in Tp between (its section 3.5.5.4). Steeper seas break: linear
+    theory, and the Morison loads on it, do not describe them."""
+    if Tp <= 8.0:
+        return 1.0 / 15.0
+    if Tp >= 15.0:
+        return 1.0 / 25.0
+    return 1.0 / 15.0 + (Tp - 8.0) / 7.0 * (1.0 / 25.0 - 1.0 / 15.0)
+
+
+def check_steepness(Hs: float, Tp: float, g: float = GRAVITY) -> None:
+    """Refuse a sea state of ``Hs`` [m] and peak period ``Tp`` [s] steeper than :func:`steepness_limit`."""
+    s = 2 * math.pi * Hs / (g * Tp * Tp)
+    lim = steepness_limit(Tp)
+    if s > lim:
+        raise ParameterError("Hs", Hs, f"<= {lim * g * Tp * Tp / (2 * math.pi):.4g} m at Tp = {Tp:g} s (steepness "
+                             f"2 pi Hs / (g Tp^2) = {s:.3g} > {lim:.4g}, DNV-RP-C205's limit: the sea would break)",
+                             "m", "is too steep for its peak period")
 
 
 MAX_STEEPNESS = 1.0 / 7.0

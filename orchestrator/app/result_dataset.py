@@ -131,6 +131,10 @@ def build_dataset(folder: Path):
                                                "the height in z up from the mean water level",
                      "scenario_toml": toml_io.dumps(sc) if sc else ""})
     ds.attrs.update(_flat("scenario", sc))
+    # the sea as applied (the resolved Tp and gamma, a table's own Hs): what a reader of the file needs
+    for k, v in (run.get("applied_sea") or {}).items():
+        if v is not None:
+            ds.attrs[f"applied_sea_{k}"] = v
     return ds
 
 

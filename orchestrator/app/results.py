@@ -26,12 +26,21 @@ def versions() -> dict:
             "platform": platform.platform()}
 
 
+def _applied_sea(scenario) -> dict | None:
+    """The sea as the wave code made it (the resolved Tp and gamma, a table's own Hs; fmus/waves)."""
+    from fmus.waves.sea_parameters import applied_sea
+    try:
+        return applied_sea(scenario["waves"])
+    except (KeyError, ValueError):
+        return None
+
+
 def write_run_json(path: Path, scenario, result) -> None:
     """``run.json`` for ``result`` (a :class:`~orchestrator.engine.run_loop.RunResult`) of ``scenario``."""
     doc = {"status": result.status, "message": result.message, "end_time_s": result.end_time,
            "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
            "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
-           **result.extra}
+           "applied_sea": _applied_sea(scenario), **result.extra}
     # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
     atomic_write(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=2, default=float)))

@@ -135,6 +135,14 @@ def parse_list(text: str, kind=float, name: str = "list") -> list:
 
 def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
     """Every combination of seed, Hs and Tp on the base scenario (None: the base's value)."""
+    kind = base["waves"]["spectrum"]
+    if hs_list and kind in ("table", "series"):
+        raise ValueError(f"--hs {','.join(f'{h:g}' for h in hs_list)}: waves.spectrum = {kind} takes its Hs from its "
+                         f"{'spectrum_table' if kind == 'table' else 'elevation_series'}, so every Hs would be the "
+                         f"same runs")
+    if tp_list and kind in ("pierson-moskowitz", "table", "series"):
+        raise ValueError(f"--tp {','.join(f'{t:g}' for t in tp_list)}: waves.spectrum = {kind} does not take a peak "
+                         f"period (use spectrum = jonswap)")
     hs_list = hs_list or [base["waves"]["Hs"]]
     tp_list = tp_list or [base["waves"]["Tp"]]
     n = len(hs_list) * len(tp_list) * len(seeds)
