@@ -24,7 +24,7 @@ import numpy as np
 from fmus.common.checks import ParameterError, check_int, check_range
 from fmus.common.jit import kernel
 
-__all__ = ["CURRENT_PROFILES", "CurrentProfile", "parse_table", "add_current", "profile_code"]
+__all__ = ["CURRENT_PROFILES", "CurrentProfile", "parse_table", "add_current", "profile_code", "MAX_CURRENT_SPEED"]
 
 CURRENT_PROFILES = ("none", "uniform", "linear", "power", "table")
 
@@ -37,6 +37,11 @@ def profile_code(value) -> int:
                                  + " or their codes 0-4", problem="is not a known profile")
         return CURRENT_PROFILES.index(value)
     return check_int("current_profile", value, 0, len(CURRENT_PROFILES) - 1)
+
+
+MAX_CURRENT_SPEED = 10.0
+"""The largest current speed [m/s] of any profile key or table point (ocean currents stay below 3 m/s;
+10 allows a tidal race with margin)."""
 
 
 def parse_table(text: str) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +58,11 @@ def parse_table(text: str) -> tuple[np.ndarray, np.ndarray]:
     if not z:
         raise ParameterError("current_table", text, "at least one pair depth:speed", problem="is empty")
     z, u = np.array(z), np.array(u)
+    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(u))):
+        raise ParameterError("current_table", text, "finite depths and speeds", problem="is not finite")
+    if np.any(np.abs(u) > MAX_CURRENT_SPEED):
+        raise ParameterError("current_table", text, f"speeds in [-{MAX_CURRENT_SPEED:g}, {MAX_CURRENT_SPEED:g}] m/s, "
+                             "as current_speed", problem="is out of range")
     if np.any(np.diff(z) <= 0) or z[0] < 0:
         raise ParameterError("current_table", text, "depths >= 0 m, increasing", problem="is not ordered")
     return z, u
@@ -64,8 +74,9 @@ class CurrentProfile:
     def __init__(self, profile=0, speed: float = 0.0, bottom_speed: float = 0.0, exponent: float = 1 / 7,
                  table: str = "", depth: float = 500.0):
         self.code = profile_code(profile)
-        self.speed = check_range("current_speed", speed, -20.0, 20.0, unit="m/s")
-        self.bottom_speed = check_range("current_bottom_speed", bottom_speed, -20.0, 20.0, unit="m/s")
+        self.speed = check_range("current_speed", speed, -MAX_CURRENT_SPEED, MAX_CURRENT_SPEED, unit="m/s")
+        self.bottom_speed = check_range("current_bottom_speed", bottom_speed, -MAX_CURRENT_SPEED, MAX_CURRENT_SPEED,
+                                        unit="m/s")
         self.exponent = check_range("current_exponent", exponent, 0.0, 2.0, lo_open=True)
         self.depth = float(depth)
         self.table_z, self.table_u = parse_table(table) if self.code == 4 else (np.zeros(1), np.zeros(1))

@@ -10,7 +10,7 @@ import math
 
 from fmus.common.checks import ParameterError
 from fmus.common.parameters import Parameter, declare_on
-from fmus.waves.current import CurrentProfile
+from fmus.waves.current import MAX_CURRENT_SPEED, CurrentProfile
 from fmus.waves.spectra import TabulatedSpectrum, parse_pairs
 from fmus.waves.wave_field import WaveField, make_spectrum, regular_wave, wave_from_series
 
@@ -43,8 +43,10 @@ SEA_PARAMETERS = (
     Parameter("ramp_time", 0.0, "s", "Half-cosine ramp-in time of the sea (0: none)", float, 0.0, 1e5),
     Parameter("current_profile", 0, "", "Steady current: 0 none, 1 uniform, 2 linear, 3 power law, 4 table "
               "(fmus/waves/current.py)", int, 0, 4),
-    Parameter("current_speed", 0.0, "m/s", "Current at the mean water level, along +y", float, -10.0, 10.0),
-    Parameter("current_bottom_speed", 0.0, "m/s", "Linear profile: current at the sea floor", float, -10.0, 10.0),
+    Parameter("current_speed", 0.0, "m/s", "Current at the mean water level, along +y", float, -MAX_CURRENT_SPEED,
+              MAX_CURRENT_SPEED),
+    Parameter("current_bottom_speed", 0.0, "m/s", "Linear profile: current at the sea floor", float,
+              -MAX_CURRENT_SPEED, MAX_CURRENT_SPEED),
     Parameter("current_exponent", 1 / 7, "", "Power-law profile: U (x / d)^exponent", float, 0.0, 5.0,
               lo_open=True),
     Parameter("current_table", "", "", "Table profile: 'depth:speed ...' (m below the mean level, m/s)", str),

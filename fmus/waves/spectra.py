@@ -268,9 +268,14 @@ def parse_pairs(name: str, text: str, what: str) -> tuple[np.ndarray, np.ndarray
     """``"a:b a:b ..."`` (spaces or commas between pairs) as two arrays; a ParameterError naming
     ``name`` otherwise. ``what`` says what the pairs are, for the message."""
     pairs = [p for p in str(text).replace(",", " ").split() if p]
+    shown = text if len(str(text)) < 60 else str(text)[:57] + "..."
     try:
-        a, b = zip(*[tuple(float(x) for x in p.split(":")) for p in pairs]) if pairs else ((), ())
+        values = [tuple(float(x) for x in p.split(":")) for p in pairs]
     except ValueError:
-        raise ParameterError(name, text if len(str(text)) < 60 else str(text)[:57] + "...",
-                             f"pairs {what} separated by spaces") from None
+        raise ParameterError(name, shown, f"pairs {what} separated by spaces") from None
+    bad = next((p for p, v in zip(pairs, values) if len(v) != 2 or not all(math.isfinite(x) for x in v)), None)
+    if bad is not None:
+        raise ParameterError(name, shown, f"pairs {what} of two finite numbers separated by spaces",
+                             problem=f"holds {bad!r}")
+    a, b = zip(*values) if values else ((), ())
     return np.asarray(a, dtype=float), np.asarray(b, dtype=float)
