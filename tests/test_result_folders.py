@@ -221,7 +221,17 @@ def test_a_folder_an_earlier_version_wrote_is_still_its_own(tmp_path):
     check_out_dir(out, sc)
     with pytest.raises(OutDirError, match="holds the results of another run"):
         check_out_dir(out, sc.with_overrides({"run": {"duration": 100.0}}))
+    # a rerun into it replaces the earlier version's files, leaving none of them stale
+    from orchestrator.app.ownership import publish
+    from orchestrator.app.api import run_identity
+    (out / "tendon_shape.csv").write_text("old rows\n")
+    previous = check_out_dir(out, sc)
+    tmp = private_folder(out)
+    (tmp / "run.json").write_text("{}")
+    publish(tmp, out, "run", run_identity(sc, "cosim"), previous=previous)
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "run.json"]
     (out / "run.json").write_text(json.dumps({"status": "done", "tool": "other"}))
+    (out / MANIFEST).unlink()
     with pytest.raises(OutDirError, match="which this tool did not write"):
         check_out_dir(out, sc)
 

@@ -70,18 +70,19 @@ def run_identity(sc: Scenario, solver: str) -> str:
 
 
 def check_out_dir(out: Path, sc: Scenario, overwrite: bool = False, solver: str = "cosim",
-                  writes=RESULT_FILES) -> None:
+                  writes=RESULT_FILES) -> dict | None:
     """Refuse a result folder that holds anything this tool did not write there, or the results of another
     run (other scenario settings or another solver) unless ``overwrite`` (then only the files that run
     wrote are replaced): no run silently replaces another, or a user's file. A rerun of the same scenario
-    into its folder is allowed (it writes the same results)."""
+    into its folder is allowed (it writes the same results). Returns the folder's manifest (None if new)."""
     from orchestrator.app.ownership import check_owned, legacy_manifest
 
     def adopt(folder):
         solver_of = {"cosimulation": "cosim", "monolithic": "monolithic"}
         return legacy_manifest(folder, "run.json", ("scenario_sha256", "versions", "status"), "run", RESULT_FILES,
                                lambda d: f"{solver_of.get(d.get('solver'), d.get('solver'))}:{d['scenario_sha256']}")
-    check_owned(Path(out), "run", writes=writes, identity=run_identity(sc, solver), overwrite=overwrite, adopt=adopt)
+    return check_owned(Path(out), "run", writes=writes, identity=run_identity(sc, solver), overwrite=overwrite,
+                       adopt=adopt)
 
 
 def _check_bool(name: str, value) -> bool:
@@ -238,7 +239,7 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
         for note in lock.notes:
             say(f"note: {note}")
         skip = ({"elevation.csv"} if points is None else set()) | (set() if figure else {"summary.png", "tendon_loads.png"})
-        check_out_dir(out, sc, overwrite, solver, writes=[n for n in RESULT_FILES if n not in skip])
+        previous = check_out_dir(out, sc, overwrite, solver, writes=[n for n in RESULT_FILES if n not in skip])
         remove_stale_partials(out)
         tmp = private_folder(out)
         try:
@@ -254,7 +255,7 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
             # a Ctrl-C now would lose the rows the run kept: it waits until they are in place
             with deferred_interrupt():
                 _post_process(Results(tmp, res), points, figure)
-                publish(tmp, out, "run", run_identity(sc, solver),
+                publish(tmp, out, "run", run_identity(sc, solver), previous=previous,
                         describe=f"{sc.name}, {sc['tendon']['model']} tendon, {solver}, scenario {sc.identity()[:12]}")
         finally:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -271,14 +271,15 @@ def remove_stale_partials(folder) -> list[Path]:
     return gone
 
 
-def publish(tmp, folder, kind: str, identity: str, **extra) -> list[str]:
+def publish(tmp, folder, kind: str, identity: str, previous: dict | None = None, **extra) -> list[str]:
     """Move the files of the private folder ``tmp`` into ``folder``: the old manifest's files that the new
     run does not write are removed, ``run.json`` is removed first and put back last (a reader sees a
     complete old folder, a folder without ``run.json``, or the complete new one), each file by an atomic
-    rename, and the manifest is written. Returns the names published."""
+    rename, and the manifest is written. ``previous`` is the manifest :func:`check_owned` returned, for a
+    folder an earlier version wrote without one. Returns the names published."""
     tmp, folder = Path(tmp), Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    old = read_manifest(folder)
+    old = read_manifest(folder) or previous       # ``previous``: what check_owned found (an adopted folder)
     new = sorted(p.name for p in tmp.iterdir() if not p.name.startswith("."))
     marker = "run.json"
     if (folder / marker).exists() and old is not None and marker in old["files"]:
