@@ -12,6 +12,9 @@ import concurrent.futures as cf
 import copy
 import json
 import multiprocessing
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, field
 from importlib import resources
@@ -154,7 +157,19 @@ def _run_one(spec_sc_data, origin, key, out_dir, fmu_dir) -> dict:
     from orchestrator.app.runner import run_scenario
     from orchestrator.app.scenario import Scenario
     sc = Scenario(spec_sc_data, origin)
-    res = run_scenario(sc, out_dir, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    # written in a private folder (no planted name is followed), then moved in whole
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.partial-", dir=out_dir.parent))
+    try:
+        res = run_scenario(sc, tmp, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
+        if out_dir.is_symlink() or out_dir.is_file():
+            out_dir.unlink()
+        elif out_dir.exists():
+            shutil.rmtree(out_dir)
+        os.rename(tmp, out_dir)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     return RunRecord(key, res.status, res.message, res.end_time, res.wall_time, str(out_dir)).as_dict()
 
 
