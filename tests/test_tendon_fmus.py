@@ -121,3 +121,15 @@ def test_all_fmus_and_two_tendon_instances_in_one_process(built_fmus, build_conf
     finally:
         for s in slaves:
             s.close()
+
+
+@pytest.mark.parametrize("name", ["beam", "spring"])
+def test_an_initial_top_offset_out_of_range_is_refused_naming_it(built_fmus, name):
+    """10^6 m ran with status OK before; the FMU now refuses it at initialisation, as the scenario's
+    run.initial_offset is refused beyond the same bound."""
+    from fmus.tendon.properties import MAX_INITIAL_TOP_OFFSET
+    with Slave(built_fmus[name], name) as s:
+        with pytest.raises(FmuError, match="initial_top_offset"):
+            s.initialize(0.0, dict(initial_top_offset=1e6), inputs=dict(hinge_fx=T))
+    with Slave(built_fmus[name], name) as s:
+        s.initialize(0.0, dict(initial_top_offset=MAX_INITIAL_TOP_OFFSET), inputs=dict(hinge_fx=T))

@@ -7,6 +7,10 @@ from dataclasses import dataclass, fields
 from fmus.common.checks import ParameterError
 from fmus.common.parameters import check_declared, param
 
+MAX_INITIAL_TOP_OFFSET = 100.0
+"""The largest initial surge of the tendon top [m], the scenario's ``run.initial_offset`` and the tendon
+FMUs' ``initial_top_offset`` alike (an offset of 10^6 m ran with status OK before)."""
+
 __all__ = ["TendonProperties", "SpringProperties"]
 
 

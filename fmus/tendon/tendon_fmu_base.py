@@ -33,6 +33,7 @@ from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, HINGE_STATE
 from fmus.common.input_rates import InputHistory
 from fmus.common.fluid_kinematics import NodeKinematics
+from fmus.tendon.properties import MAX_INITIAL_TOP_OFFSET
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
 # the interface outputs, published together as one array: the top's state, its tension, the compliance,
@@ -55,7 +56,8 @@ class TendonFmuBase(TlpSlave):
         self.declare_input_hold()
         self.declare_timing()
         self.parameter("probe_height", 282.0, "m", "Height above the sea floor where probe_y is reported")
-        self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)")
+        self.parameter("initial_top_offset", 0.0, "m", "Initial surge of the tendon top (static shape, at rest)",
+                       lo=-MAX_INITIAL_TOP_OFFSET, hi=MAX_INITIAL_TOP_OFFSET)
         self.parameter("local_waves", False, "", "Evaluate the sea at the nodes inside this FMU, from the waves_* "
                        "parameters (the same sea as the waves FMU's, bit for bit), instead of taking the "
                        "node[i] inputs", bool)
@@ -154,6 +156,8 @@ class TendonFmuBase(TlpSlave):
 
     def _build(self):
         check_range("probe_height", self.probe_height, 0.0, unit="m")
+        check_range("initial_top_offset", self.initial_top_offset, -MAX_INITIAL_TOP_OFFSET, MAX_INITIAL_TOP_OFFSET,
+                    unit="m")
         self.model = self.make_model()
         self.model.check_tension(self.hinge_fx)
         self._compliance = None

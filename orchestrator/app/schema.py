@@ -21,7 +21,7 @@ from pydantic import ConfigDict, Field, ValidationError, create_model
 
 from fmus.common.parameters import Parameter, declared
 from fmus.hull.properties import HullProperties
-from fmus.tendon.properties import SpringProperties, TendonProperties
+from fmus.tendon.properties import MAX_INITIAL_TOP_OFFSET, SpringProperties, TendonProperties
 from fmus.waves.current import CURRENT_PROFILES
 from fmus.waves.sea_parameters import SEA_PARAMETERS
 
@@ -67,7 +67,8 @@ RUN_KEYS = (
     P("coupling_rel_tol", 1e-6, "", "Relative tolerance of the Newton coupling", float, 0.0, 1.0),
     P("coupling_joint_tol", 1e-9, "m/s", "Joint-velocity tolerance of IJCSA", float, 0.0, 1.0),
     P("coupling_beta", 0.5, "", "Relaxation of the coupling correction", float, 0.0, 2.0),
-    P("initial_offset", 0.0, "m", "Initial surge of the tendon top (free vibration)", float, -100.0, 100.0),
+    P("initial_offset", 0.0, "m", "Initial surge of the tendon top (free vibration)", float, -MAX_INITIAL_TOP_OFFSET,
+      MAX_INITIAL_TOP_OFFSET),
     P("displaced_kinematics", False, "", "Tendon wave kinematics at the displaced node positions", bool),
     P("shape_interval", 0.0, "s", "Time between written tendon shapes (0: none); a multiple of macro_step",
       float, 0.0, 1e6),
