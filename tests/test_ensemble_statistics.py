@@ -12,7 +12,8 @@ from orchestrator.analysis.extreme_estimates import extreme_estimates
 from orchestrator.analysis.extreme_samples import extreme_sample
 from orchestrator.analysis.extremes import gumbel_ml
 from orchestrator.app.scenario import load_scenario
-from orchestrator.campaigns.ensemble import (_summarise, ensemble_statistics, extremes_table, _write_csv)
+from orchestrator.app.atomic import write_csv
+from orchestrator.campaigns.ensemble import _summarise, ensemble_statistics, extremes_table
 from orchestrator.engine.outputs import probe_column
 
 DT = 0.5
@@ -62,7 +63,7 @@ def test_runs_failing_before_the_cut_are_censored_at_their_failure_not_dropped(t
     dropped = ensemble_statistics(rows[:12], 500.0)[0]
     assert g["surge_max_runs_mpm_10800s_m"] > dropped["surge_max_runs_mpm_10800s_m"]
     # the count is a column of ensemble_statistics.csv
-    _write_csv(tmp_path / "ensemble_statistics.csv", [g])
+    write_csv(tmp_path / "ensemble_statistics.csv", [g])
     with open(tmp_path / "ensemble_statistics.csv") as f:
         got = next(csv.DictReader(f))
     assert got["n_failed_before_cut"] == "3" and got["surge_max_runs_n_censored"] == "3"

@@ -7,11 +7,10 @@ import stat
 
 import pytest
 
-from orchestrator.app.atomic import atomic_write, umask_mode
+from orchestrator.app.atomic import atomic_write, umask_mode, write_csv
 from orchestrator.app.results import write_run_json
 from orchestrator.app.runner import prepare_out_dir
 from orchestrator.app.scenario import load_scenario
-from orchestrator.campaigns.ensemble import _write_csv
 from orchestrator.engine.run_loop import RunResult
 
 
@@ -25,7 +24,7 @@ def test_a_symlink_at_a_fixed_temporary_name_is_never_written_through(tmp_path, 
     prepare_out_dir(out)
     sc = load_scenario("case1")
     write_run_json(out / "run.json", sc, RunResult("completed", out, 1.0, 0.1))
-    _write_csv(out / "summary.csv", [{"seed": 1}])
+    write_csv(out / "summary.csv", [{"seed": 1}])
     atomic_write(out / "results.nc", lambda tmp: tmp.write_bytes(b"CDF"))
     assert target.read_text() == "mine"
     assert (out / planted).is_symlink()

@@ -23,16 +23,7 @@ def read(out):
 @functools.lru_cache(maxsize=None)
 def reference(case, Hs, duration, dt, overrides=()):
     """Monolithic hull surge, sampled every 0.1 s from 0.1 s."""
-    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration},
-                                             **{k: dict(v) for k, v in overrides}})
-    m = MonolithicTLP.from_scenario(sc, dt=dt)
-    every = int(round(0.1 / dt))
-    out = []
-    for k in range(int(round(duration / dt))):
-        m.step()
-        if (k + 1) % every == 0:
-            out.append(m.sample().hinge_y)
-    return np.array(out)
+    return reference_surge_pitch(case, Hs, duration, dt, overrides)[:, 0]
 
 
 def cosim_surge(sc, fmu_dir, tmp_path, tag):
@@ -52,9 +43,11 @@ def rel_rms_error(a, ref):
 CASES = [("case1", 9.0), ("case2", 2.0)]   # Case 2 at Hs 2 m lasts in every seed; at 9 m seed 1 goes slack (docs)
 
 
-def reference_surge_pitch(case, Hs, duration, dt):
-    """Monolithic hull surge and pitch every 0.1 s from 0.1 s."""
-    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration}})
+def reference_surge_pitch(case, Hs, duration, dt, overrides=()):
+    """Monolithic hull surge and pitch every 0.1 s from 0.1 s (``overrides``: ((section, ((key, value),
+    ...)), ...), hashable for the cache)."""
+    sc = load_scenario(case).with_overrides({"waves": {"Hs": Hs}, "run": {"duration": duration},
+                                             **{k: dict(v) for k, v in overrides}})
     m = MonolithicTLP.from_scenario(sc, dt=dt)
     every = int(round(0.1 / dt))
     out = []

@@ -221,3 +221,18 @@ def test_a_sea_steeper_than_dnvs_limit_is_refused():
     make_spectrum("jonswap", 0.999 * hs_max, 10.0)
     with pytest.raises(ParameterError):
         make_spectrum("jonswap", 1.001 * hs_max, 10.0)
+
+
+def test_the_applied_sea_of_a_table_and_of_a_record_is_their_own():
+    """A table's Hs is 4 sqrt(m0) of its linear pieces (0.05 Hz apart: m0 = 0.05 (10 + 20) / 2 +
+    0.05 (20 + 5) / 2 = 1.375 m^2), its peak the largest ordinate; a record's is 4 times its standard
+    deviation (a sine of amplitude 2 m: 4 sqrt(2) m); waves.Hs, which neither uses, is not reported."""
+    from fmus.waves.sea_parameters import SEA_PARAMETERS, applied_sea
+    base = {p.name: p.default for p in SEA_PARAMETERS}
+    sea = applied_sea({**base, "spectrum": "table", "Tp": 0.0, "Hs": 9.0, "spectrum_table": "0.05:10 0.1:20 0.15:5"})
+    assert sea["Hs_m"] == pytest.approx(4 * math.sqrt(1.375), rel=1e-12)
+    assert sea["peak_frequency_Hz"] == pytest.approx(0.1) and sea["Tp_s"] == pytest.approx(10.0)
+    t = np.arange(0.0, 100.0, 0.5)
+    series = " ".join(f"{a:g}:{2 * math.sin(2 * math.pi * a / 10):.15g}" for a in t)
+    sea = applied_sea({**base, "spectrum": "series", "Tp": 0.0, "Hs": 9.0, "elevation_series": series})
+    assert sea["Hs_m"] == pytest.approx(4 * math.sqrt(2.0), rel=1e-9) and sea["Tp_s"] is None

@@ -60,6 +60,12 @@ substeps of milliseconds, so one call of 10^6 s would run for hours; a master ta
 instead (the orchestrator's macro step is at most 1 s)."""
 
 
+def _time_jumps(t_next, current_time: float, step_size: float) -> bool:
+    """Whether a doStep at ``current_time`` is not where the last step ended (``t_next``; None: anywhere),
+    beyond a master's rounding (1e-6 of the step plus 1e-9 of the time)."""
+    return t_next is not None and abs(current_time - t_next) > 1e-6 * step_size + 1e-9 * abs(current_time)
+
+
 class FmiCallRefused(RuntimeError):
     """An FMI call the standard does not allow here; logged, then fmi2Fatal (pythonfmu 0.7)."""
 
@@ -122,8 +128,7 @@ def _guard(name: str, fn):
             if self._fmi_state is not STEPPING:
                 return self._refuse_step(f"doStep in {self._fmi_state}")
             if self._nonfinite or not (0.0 < step_size <= MAX_COMMUNICATION_STEP and math.isfinite(current_time)) \
-                    or (self._t_next is not None and abs(current_time - self._t_next) > 1e-6 * step_size
-                        + 1e-9 * abs(current_time)):
+                    or _time_jumps(self._t_next, current_time, step_size):
                 return self._refuse_step(self._step_refusal(current_time, step_size))
             try:
                 done = fn(self, current_time, step_size)
@@ -456,7 +461,7 @@ class TlpSlave(Fmi2Slave):
             return (f"doStep at t = {current_time:g} s with a step of {step_size:g} s: at most "
                     f"{MAX_COMMUNICATION_STEP:g} s per communication step (a longer one would run for hours in one "
                     f"call; take several)")
-        if self._t_next is not None and abs(current_time - self._t_next) > 1e-6 * step_size + 1e-9 * abs(current_time):
+        if _time_jumps(self._t_next, current_time, step_size):
             return (f"doStep at t = {current_time!r} s, but the last step ended at t = {self._t_next!r} s: the "
                     f"communication time may not jump or go back (FMI 2.0: each step starts where the last ended; "
                     f"restore a saved state to go back)")

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from fmus.common.checks import ParameterError
 from fmus.common.parameters import Parameter, declare_on
 from fmus.waves.current import MAX_CURRENT_SPEED, CurrentProfile
@@ -102,7 +104,6 @@ def applied_sea(values: dict) -> dict:
            "seed": int(values["seed"]), "steepness": None}
     g = float(values["g"])
     if kind == "series":
-        import numpy as np
         _t, eta = parse_pairs("elevation_series", values["elevation_series"], "t:eta (s, m)")
         out["Hs_m"] = float(4.0 * np.std(eta))
         return out

@@ -6,7 +6,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write", "umask_mode", "save_figure"]
+__all__ = ["atomic_write", "write_text", "write_csv", "umask_mode", "save_figure"]
 
 
 def umask_mode(mode: int = 0o666) -> int:
@@ -31,6 +31,26 @@ def atomic_write(path: Path, write) -> Path:
         if os.path.lexists(tmp):
             os.unlink(tmp)
     return path
+
+
+def write_text(path: Path, text: str) -> Path:
+    """``text`` into ``path`` through :func:`atomic_write`."""
+    return atomic_write(path, lambda tmp: tmp.write_text(text))
+
+
+def write_csv(path: Path, rows: list[dict], columns=None) -> Path:
+    """``rows`` (dicts) as CSV with a header of ``columns`` (default: the first row's keys; keys beyond them
+    are left out) through :func:`atomic_write`; no rows and no columns give an empty file."""
+    import csv
+    columns = columns or (list(rows[0]) if rows else [])
+
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            if columns:
+                w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+                w.writeheader()
+                w.writerows(rows)
+    return atomic_write(path, write)
 
 
 def save_figure(fig, path: Path, **kwargs) -> Path:

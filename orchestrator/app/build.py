@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 import fmus
-from orchestrator.app.atomic import umask_mode
+from orchestrator.app.atomic import umask_mode, write_text
 
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 DEFAULT_OUT = Path("build") / "fmus"
@@ -264,16 +264,8 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
                     del sys.modules[name]
     info = {"format": BUILD_FORMAT, "config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
-    _write_atomic(out / "build-info.json", json.dumps(info, indent=2))
+    write_text(out / "build-info.json", json.dumps(info, indent=2))
     return built
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.chmod(tmp, umask_mode())
-    os.replace(tmp, path)
 
 
 def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:

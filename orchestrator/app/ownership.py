@@ -14,6 +14,7 @@
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -24,12 +25,23 @@ import time
 from pathlib import Path
 
 __all__ = ["MANIFEST", "FolderBusyError", "FolderLock", "read_manifest", "write_manifest", "check_owned",
-           "legacy_manifest",
+           "legacy_manifest", "claimed",
            "publish", "private_folder", "remove_stale_partials", "deferred_interrupt"]
 
 MANIFEST = ".tlp-cosim-manifest.json"
 _LOCK_SUFFIX = ".tlp-cosim.lock"
 _PARTIAL = ".partial-"
+
+
+def _json_object(path: Path) -> dict | None:
+    """The JSON object in ``path``, or None (absent, a symlink, unreadable, or not an object)."""
+    if path.is_symlink() or not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
 
 
 class FolderBusyError(OSError):
@@ -63,11 +75,7 @@ class FolderLock:
         self.notes: list[str] = []
 
     def _holder(self) -> dict:
-        try:
-            data = json.loads(self.path.read_text())
-            return data if isinstance(data, dict) else {}
-        except (OSError, ValueError):
-            return {}
+        return _json_object(self.path) or {}
 
     def acquire(self) -> "FolderLock":
         try:
@@ -157,24 +165,16 @@ class deferred_interrupt:
 
 def read_manifest(folder) -> dict | None:
     """The folder's manifest, or None (none, or not one of ours)."""
-    p = Path(folder) / MANIFEST
-    if p.is_symlink() or not p.is_file():
-        return None
-    try:
-        data = json.loads(p.read_text())
-    except (OSError, ValueError):
-        return None
-    if not isinstance(data, dict) or not isinstance(data.get("files"), list):
-        return None
-    return data
+    data = _json_object(Path(folder) / MANIFEST)
+    return data if data is not None and isinstance(data.get("files"), list) else None
 
 
 def write_manifest(folder, kind: str, files, identity: str = "", **extra) -> None:
     """Record that ``kind`` wrote ``files`` (names relative to ``folder``) for ``identity``."""
-    from orchestrator.app.atomic import atomic_write
+    from orchestrator.app.atomic import write_text
     data = {"tool": "tlp-cosim", "kind": kind, "identity": identity, "files": sorted(set(files)),
             "written": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra}
-    atomic_write(Path(folder) / MANIFEST, lambda tmp: tmp.write_text(json.dumps(data, indent=1)))
+    write_text(Path(folder) / MANIFEST, json.dumps(data, indent=1))
 
 
 def _entries(folder: Path) -> list[str]:
@@ -187,14 +187,8 @@ def legacy_manifest(folder, marker: str, keys, kind: str, files, identity=None) 
     """The manifest of a folder this tool wrote before it kept manifests: ``marker`` (a JSON file) holds
     all of ``keys``, as only this tool's own writes it; its owned ``files`` are those of ``kind``.
     ``identity`` (a function of the marker's data) gives what it ran. None if the folder is not such."""
-    p = Path(folder) / marker
-    if p.is_symlink() or not p.is_file():
-        return None
-    try:
-        data = json.loads(p.read_text())
-    except (OSError, ValueError):
-        return None
-    if not isinstance(data, dict) or not all(k in data for k in keys):
+    data = _json_object(Path(folder) / marker)
+    if data is None or not all(k in data for k in keys):
         return None
     return {"tool": "tlp-cosim", "kind": kind, "files": list(files), "legacy": True,
             "identity": identity(data) if identity else ""}
@@ -249,6 +243,20 @@ def _names(names) -> str:
     names = list(names)
     shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
     return shown
+
+
+@contextlib.contextmanager
+def claimed(folder, kind: str, files, command: str, log, adopt=None, describe: str = ""):
+    """``with claimed(out, "ensemble", FILES, ...):`` holds ``folder``'s lock, checks that the folder is new,
+    empty or a ``kind``'s (:func:`check_owned`), and writes its manifest at once, so that an interrupted
+    command's folder is still its own on a rerun. ``log`` receives the lock's notes."""
+    with FolderLock(folder, command) as lock:
+        for note in lock.notes:
+            log(f"{kind}: note: {note}")
+        check_owned(folder, kind, writes=files, adopt=adopt)
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        write_manifest(folder, kind, files, describe=describe)
+        yield lock
 
 
 def private_folder(folder) -> Path:

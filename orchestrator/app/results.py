@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.app.atomic import atomic_write
+from orchestrator.app.atomic import write_text
 
 __all__ = ["versions", "write_run_json"]
 
@@ -43,4 +43,4 @@ def write_run_json(path: Path, scenario, result) -> None:
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
            "applied_sea": _applied_sea(scenario), **result.extra}
     # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
-    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(doc, indent=2, default=float)))
+    write_text(path, json.dumps(doc, indent=2, default=float))

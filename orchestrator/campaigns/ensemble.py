@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.app.atomic import atomic_write
+from orchestrator.app.atomic import atomic_write, write_csv, write_text
 from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, join_flags, lead_estimate
 from orchestrator.analysis.extreme_samples import block_length, censored_at_failure, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
@@ -201,7 +201,7 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                 row["tension_fatigue_damage_per_year"] = _axial_damage(sc, d["top_tension_N"][sel], row["window_s"])
                 if math.isfinite(row["tension_fatigue_damage_per_year"]) and row["tension_fatigue_damage_per_year"] > 0:
                     row["tension_fatigue_life_years"] = 1.0 / row["tension_fatigue_damage_per_year"]
-            elif res.status == "failed" and d.size >= 1:
+            elif res.status == "failed":
                 # failed before the cut: each extreme over the window would have passed the value the run
                 # had at its failure, so that value enters as a censored observation (never dropped)
                 row["failed_before_cut"] = True
@@ -371,17 +371,6 @@ def extremes_table(ens: list[dict], mpm_durations) -> list[str]:
     return lines
 
 
-def _write_csv(path: Path, rows: list[dict], columns=None):
-    import csv
-    columns = columns or (list(rows[0]) if rows else [])
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
-            w.writeheader()
-            w.writerows(rows)
-    atomic_write(path, write)
-
-
 def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
     """The summary of a finished realisation for other ``analysis`` settings (the transient cut, the
     block): from its kept time series, not a new run (a statistic is never labelled with settings it
@@ -391,7 +380,7 @@ def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
                           wall_time=row["wall_time_s"])
     new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, analysis),
            "worker": row.get("worker", ""), "scenario_sha256": row["scenario_sha256"]}
-    atomic_write(out / "runs" / r.folder / "summary.json", lambda tmp: tmp.write_text(json.dumps(new, indent=1)))
+    write_text(out / "runs" / r.folder / "summary.json", json.dumps(new, indent=1))
     return new
 
 
@@ -530,18 +519,13 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     """Run the ensemble into ``out`` while holding its lock (one ensemble per folder at a time), after
     checking that the folder is new, empty or an ensemble's (a user's ``summary.csv`` is never replaced);
     see :func:`_run_ensemble` for the rest."""
-    from orchestrator.app.ownership import FolderLock, check_owned, write_manifest
+    from orchestrator.app.ownership import claimed
     out = Path(out)
     if not realisations:
         raise ValueError("no realisations to run")
     base = realisations[0].scenario
-    with FolderLock(out, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)") as lock:
-        for note in lock.notes:
-            log(f"ensemble: note: {note}")
-        check_owned(out, "ensemble", writes=ENSEMBLE_FILES, adopt=_legacy_ensemble)
-        out.mkdir(parents=True, exist_ok=True)
-        # claimed before the first run: an interrupted ensemble's folder is still its own on a rerun
-        write_manifest(out, "ensemble", ENSEMBLE_FILES, describe=f"ensembles of {base.name}")
+    with claimed(out, "ensemble", ENSEMBLE_FILES, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)",
+                 log, adopt=_legacy_ensemble, describe=f"ensembles of {base.name}"):
         return _run_ensemble(realisations, out, workers, scheduler, transient, retries, fmu_dir, log, mpm_durations,
                              retry_failed, block)
 
@@ -668,7 +652,7 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
         else:
             rows.append({"tag": r.tag, "case": r.scenario.name, "tendon": r.scenario["tendon"]["model"],
                          **r.key, "status": "lost", "message": "no result (its worker died repeatedly)"})
-    _write_csv(out / "summary.csv", rows, SUMMARY_COLUMNS)
+    write_csv(out / "summary.csv", rows, SUMMARY_COLUMNS)
     duration = float(realisations[0].scenario["run"]["duration"]) - transient
     kept = [r for r in rows if r["status"] != "lost"]
     if block_s > duration:
@@ -684,7 +668,7 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
             log(line)
         for g in ens:
             g.pop("_estimates", None)
-        _write_csv(out / "ensemble_statistics.csv", ens)
+        write_csv(out / "ensemble_statistics.csv", ens)
     info = {"realisations": len(realisations), "skipped": skipped, "ran": len(todo), "retried": retried,
             "resummarised": resummarised, "transient_s": float(transient), "transient_auto": auto,
             "block_s": block_s, "slowest_period_s": slowest,
@@ -699,5 +683,5 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
             "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv"),
             "figures": [str(p) for p in figures]}
-    atomic_write(out / "ensemble.json", lambda tmp: tmp.write_text(json.dumps(info, indent=1)))
+    write_text(out / "ensemble.json", json.dumps(info, indent=1))
     return info

@@ -18,7 +18,7 @@ import numpy as np
 
 from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
 from fmus.hull.properties import ADDED_MASS_READINGS
-from orchestrator.app.atomic import atomic_write
+from orchestrator.app.atomic import write_text
 from orchestrator.campaigns.reproduction.analysis import (analyse_run, hull_to_tendon_inertia_load, pm_band,
                                                           upright_volume_factor)
 from orchestrator.campaigns.reproduction.claims import evaluate_claims
@@ -70,16 +70,12 @@ def reproduce(out: Path, quick: bool = False, jobs: int | None = None, study: st
               fmu_dir: str | Path | None = None) -> Path:
     """Run the study, analyse it and write ``out/report.md``, ``report.html``, ``results.json``,
     ``statistics.csv`` and ``figures/``; returns the report's path."""
-    from orchestrator.app.ownership import FolderLock, check_owned, legacy_manifest, write_manifest
+    from orchestrator.app.ownership import claimed, legacy_manifest
     out = Path(out)
-    with FolderLock(out, f"tlp-cosim reproduce ({study}{', quick' if quick else ''})") as lock:
-        for note in lock.notes:
-            log(f"reproduce: note: {note}")
-        check_owned(out, "reproduce", writes=REPRODUCE_FILES,
-                    adopt=lambda f: legacy_manifest(f, "results.json", ("study", "claims", "settings"), "reproduce",
-                                                    REPRODUCE_FILES))
-        out.mkdir(parents=True, exist_ok=True)
-        write_manifest(out, "reproduce", REPRODUCE_FILES, describe=f"study {study}{' (quick)' if quick else ''}")
+    how = f"{study}{' (quick)' if quick else ''}"
+    with claimed(out, "reproduce", REPRODUCE_FILES, f"tlp-cosim reproduce {how}", log,
+                 adopt=lambda f: legacy_manifest(f, "results.json", ("study", "claims", "settings"), "reproduce",
+                                                 REPRODUCE_FILES), describe=f"study {how}"):
         return _reproduce(out, quick, jobs, study, log, fmu_dir)
 
 
@@ -117,7 +113,7 @@ def _reproduce(out: Path, quick: bool, jobs, study: str, log, fmu_dir) -> Path:
                "modes": {f"{c}-{m}": v.as_dict() for (c, m), v in modes.items()},
                "runs": [{k: v for k, v in a.items() if k not in ("data", "psd")} for a in an.values()],
                "wall_time_s": time.perf_counter() - t_start}
-    atomic_write(out / "results.json", lambda tmp: tmp.write_text(json.dumps(results, indent=1, default=_json_default)))
+    write_text(out / "results.json", json.dumps(results, indent=1, default=_json_default))
     log(f"reproduce: {n_ok} hold, {n_no} do not, {n_na} n/a of {len(claims)} claims"
         f"{' (a smoke test: windows too short to count)' if quick else ''}; report in {out / 'report.md'} "
         f"({time.perf_counter() - t_start:.0f} s)")

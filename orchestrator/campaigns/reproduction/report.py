@@ -2,7 +2,6 @@
 list of blocks (:class:`Doc`)."""
 from __future__ import annotations
 
-import csv
 import html
 import math
 import platform
@@ -10,7 +9,7 @@ import time
 from pathlib import Path
 
 from fmus.hull.properties import ADDED_MASS_READINGS
-from orchestrator.app.atomic import atomic_write
+from orchestrator.app.atomic import write_csv, write_text
 from orchestrator.campaigns.reproduction.analysis import QUANT, mode_vs_psd
 from orchestrator.campaigns.reproduction.claims import change_words, fmt
 from orchestrator.campaigns.reproduction.paper import JUDGE
@@ -97,13 +96,7 @@ def statistics_rows(an: dict) -> list[dict]:
 
 
 def write_statistics(path: Path, stat_rows: list[dict]) -> None:
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            if stat_rows:
-                w = csv.DictWriter(f, fieldnames=list(stat_rows[0]))
-                w.writeheader()
-                w.writerows(stat_rows)
-    atomic_write(path, write)
+    write_csv(path, stat_rows)
 
 
 
@@ -231,6 +224,6 @@ def write_report(out: Path, st, quick: bool, claims: list, eq: dict, mode_rows: 
                 else f"{rid}: beam vs massless spring, hull surge")
     for key, pth in paths['shapes'].items():
         doc.img(f"figures/{pth.name}", f"{key}: tendon deflected shape")
-    atomic_write(out / "report.md", lambda tmp: tmp.write_text(doc.markdown()))
-    atomic_write(out / "report.html", lambda tmp: tmp.write_text(doc.html("Reproduction of Adrezin & Benaroya (1999)")))
+    write_text(out / "report.md", doc.markdown())
+    write_text(out / "report.html", doc.html("Reproduction of Adrezin & Benaroya (1999)"))
     return n_ok, n_no, n_na
