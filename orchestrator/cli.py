@@ -116,8 +116,6 @@ def _cmd_plot(args) -> int:
 
 
 def _cmd_modes(args) -> int:
-    import json
-
     from orchestrator.reference.modes import natural_modes
     from orchestrator.app.scenario import load_scenario
 
@@ -140,8 +138,8 @@ def _cmd_modes(args) -> int:
         d = res.as_dict()
         d["modes"] = [{**m.as_dict(), "shape": m.shape.tolist()} for m in res.modes]
         d["heights_m"] = [float(h) for h in res.heights]
-        with open(args.json, "w") as f:
-            json.dump(d, f, indent=1)
+        from orchestrator.app.atomic import write_json
+        write_json(Path(args.json), d)
         print(f"modes written to {args.json}")
     return 0
 

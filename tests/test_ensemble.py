@@ -70,6 +70,18 @@ def test_a_failing_realisation_is_recorded_and_the_others_go_on(fmu_dir, tmp_pat
     assert rows[9.0]["status"] == "failed" and "exceeds max_pitch" in rows[9.0]["message"]
     assert rows[9.0]["end_time_s"] < T
     assert (info["completed"], info["failed"]) == (1, 1)
+    # every JSON file is strict JSON (RFC 8259: no NaN or Infinity, which jq, JavaScript and Go refuse);
+    # the statistics a 2-run ensemble cannot give are null, and a row's nulls read back as NaN
+    names = set()
+    for p in (tmp_path / "ens").rglob("*.json"):
+        json.loads(p.read_text(), parse_constant=lambda c: pytest.fail(f"{p.name} holds {c}"))
+        names.add(p.name)
+    assert {"ensemble.json", "summary.json", "run.json"} <= names
+    from orchestrator.app.atomic import json_text, read_json_row
+    assert json.loads(json_text({"a": np.nan, "b": np.float64(-np.inf), "c": np.array([1.5, np.nan]), "d": np.int64(3)})) \
+        == {"a": None, "b": None, "c": [1.5, None], "d": 3}
+    row = read_json_row('{"status": "failed", "surge_m_max": null}')
+    assert row["status"] == "failed" and np.isnan(row["surge_m_max"])
 
 
 def _start(out, seeds, workers, fmu_dir):

@@ -258,6 +258,85 @@ def test_crafted_other_and_altered_states_are_refused_and_run_nothing(fmus, buil
         tendon.close()
 
 
+@pytest.mark.parametrize("kind,n", [("hull", 10_000), ("beam", 1_500), ("waves", 1_500)])
+def test_mutated_states_with_a_recomputed_checksum_are_refused_with_a_reason_and_never_crash(kind, n, built_fmus):
+    """10 000 mutated blobs into the hull (fewer into the larger states), in a child process through plain
+    fmpy: bytes flipped or cut, and, most of them, the JSON tree changed with its checksum computed
+    again (tests/state_fuzz.py). No crash (a crafted float once segfaulted the importer after five
+    refusals), no hang, every refusal logged with its reason, nothing accepted but a number changed
+    into another number or a part that a fresh instance has as None (a history) made None, and the
+    good state still restores the same future."""
+    out = subprocess.run([sys.executable, str(Path(__file__).with_name("state_fuzz.py")), str(built_fmus[kind]),
+                          str(n), "7"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    d = json.loads(out.stdout.strip().splitlines()[-1])
+    assert sum(d["status"].values()) == n and set(d["status"]) <= {"ok", "fatal"}, d["status"]
+    assert d["n_silent"] == 0, d["silent"]
+    assert d["same_future"]
+    assert d["status"]["fatal"] >= 0.9 * n
+    from fmus.common.fmi_adapter import TlpSlave
+    odd = [c for changed in d["accepted_changes"] for c in changed if not (
+        c.endswith(": number") or (c.endswith(": none") and c[:-6].rsplit(".", 1)[-1] in TlpSlave.nullable_state_parts))]
+    assert not odd, odd
+    # the mutations reach the parser's own checks, not only the checksum
+    assert len(d["reasons"]) >= 10, d["reasons"]
+
+
+@pytest.mark.parametrize("via", ["memory", "bytes"])
+def test_a_state_of_an_instance_with_other_parameters_is_refused_naming_the_parameter(via, fmus):
+    a, b = Fmu(*fmus["hull"]), Fmu(*fmus["hull"])
+    try:
+        b.f.setReal([b.vr["initial_surge"]], [3.0])
+        a.start(), b.start()
+        a.f.doStep(0.0, 0.05)
+        state = a.f.getFMUstate()
+        if via == "bytes":
+            state = b.f.deSerializeFMUstate(a.f.serializeFMUstate(state))
+        before = b.outputs()
+        assert b.status(b.f.setFMUstate, state) == "fatal"
+        assert any("other parameters: initial_surge = 0.0 in the state, 3.0 here" in m for m in b.log), b.log[-3:]
+        assert b.outputs() == before
+        # an instance set up alike takes it
+        c = Fmu(*fmus["hull"]).start()
+        assert c.status(c.f.setFMUstate, c.f.deSerializeFMUstate(a.f.serializeFMUstate(a.f.getFMUstate()))) == "ok"
+        c.close()
+    finally:
+        a.close()
+        b.close()
+
+
+def test_the_parts_of_a_state_that_may_be_none_are_those_of_a_fresh_instance():
+    """A restored state may hold None only where a fresh instance's state does (a history not yet
+    started): anywhere else a None would pass the layout check and break the instance."""
+    from fmus.common.fmi_adapter import TlpSlave
+    from fmus.hull.tlp_hull_fmu import TlpHull
+    from fmus.tendon.tlp_tendon_beam_fmu import TlpTendonBeam
+    from fmus.tendon.tlp_tendon_spring_fmu import TlpTendonSpring
+    from fmus.waves.tlp_waves_fmu import TlpWaves
+
+    def nones(x, key=""):
+        if x is None:
+            yield key
+        elif isinstance(x, dict):
+            for k, v in x.items():
+                yield from nones(v, k)
+        elif isinstance(x, (list, tuple)):
+            for v in x:
+                yield from nones(v, key)
+        elif hasattr(x, "__dataclass_fields__"):
+            for k in x.__dataclass_fields__:
+                yield from nones(getattr(x, k), k)
+
+    found = set()
+    for cls in (TlpWaves, TlpHull, TlpTendonBeam, TlpTendonSpring):
+        s = cls(instance_name="fresh")
+        s.setup_experiment(0.0, None, None)
+        s.enter_initialization_mode()
+        s.exit_initialization_mode()
+        found |= set(nones(type(s)._get_fmu_state.__wrapped__(s)))
+    assert found == set(TlpSlave.nullable_state_parts)
+
+
 def test_a_refusal_leaves_the_reference_counts_as_they_were(fmus):
     """pythonfmu releases the instance and its log queue once more than it took when it turns an
     exception into fmi2Fatal; the adapter takes that reference back (docs/reliability.md)."""

@@ -191,3 +191,16 @@ def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ss
     assert main(["export-ssp", "case1", "--dt", "0.2", "--duration", str(T), "--fmu-dir", str(fmu_dir),
                  "--out", str(tmp_path / "coarse.ssp")]) == 0
     assert "pairing tendon-motion" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("fmt", ["ssp", "osp"])
+def test_an_export_refuses_fmus_of_another_mesh_than_the_scenarios(fmt, fmu_dir, tmp_path):
+    """FMUs of 50 nodes are never exported under a scenario of 10 (the export would carry the FMUs' mesh
+    under the scenario's name); nothing is written."""
+    from orchestrator.app.runner import FmuMismatchError
+    from orchestrator.export.ssp import export_osp
+    sc = load_scenario("case1").with_overrides({"build": {"tendon_nodes": 10}})
+    out = tmp_path / ("c1.ssp" if fmt == "ssp" else "c1-osp")
+    with pytest.raises(FmuMismatchError, match=r"50 nodes but the scenario has build.tendon_nodes = 10"):
+        (export_ssp if fmt == "ssp" else export_osp)(sc, out, fmu_dir, step=0.05)
+    assert not out.exists()

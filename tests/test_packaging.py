@@ -104,3 +104,19 @@ def test_built_fmus_follow_the_umask(built_fmus):
     folder = built_fmus["waves"].parent
     for p in [*built_fmus.values(), folder / "build-info.json"]:
         assert stat.S_IMODE(p.stat().st_mode) == umask_mode(), p
+
+
+def test_a_build_into_the_source_package_is_refused_and_only_sources_are_packed(tmp_path):
+    """A build folder inside fmus/ would be copied into every later build's FMUs (each carrying the
+    earlier ones): refused before anything is written. What the copy takes is the Python sources and
+    the documentation intros, never an FMU or another file lying beside them."""
+    from orchestrator.app.build import FMUS_DIR, _not_sources, build_all
+    target = FMUS_DIR / "tendon" / "my-build"
+    with pytest.raises(ValueError, match=r"inside the FMUs' source package"):
+        build_all(target, log=lambda *_: None)
+    assert not target.exists()
+    names = ["beam.py", "TlpTendonBeam.fmu", "build-info.json", "notes.txt", "__pycache__", ".building-x", "sub"]
+    (tmp_path / "sub").mkdir()
+    assert _not_sources(str(tmp_path), names) == {"TlpTendonBeam.fmu", "build-info.json", "notes.txt", "__pycache__",
+                                                  ".building-x"}
+    assert _not_sources(str(FMU_INTROS), ["hull.html", "x.fmu"]) == {"x.fmu"}

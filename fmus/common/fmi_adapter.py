@@ -66,6 +66,10 @@ def _time_jumps(t_next, current_time: float, step_size: float) -> bool:
     return t_next is not None and abs(current_time - t_next) > 1e-6 * step_size + 1e-9 * abs(current_time)
 
 
+PARAMETERS_KEY = "_parameters"
+"""The entry of every FMU state that holds the instance's parameter values (checked on restore)."""
+
+
 class FmiCallRefused(RuntimeError):
     """An FMI call the standard does not allow here; logged, then fmi2Fatal (pythonfmu 0.7)."""
 
@@ -80,6 +84,12 @@ class _RefusedState:
 
 class _Deserialized(dict):
     """A state read by ``fmi2DeSerializeFMUstate``: checked against this instance before it is set."""
+
+
+def _same_value(a, b) -> bool:
+    """Whether two parameter values are the same: of the same type (True is not 1) and equal, NaN
+    being NaN."""
+    return type(a) is type(b) and (a == b or (isinstance(a, float) and a != a and b != b))
 
 
 def _survive_fatal(slave) -> None:
@@ -154,18 +164,33 @@ def _guard(name: str, fn):
         restoring = name == "_set_fmu_state"
 
         def call(self, *args):
+            if self._in_state_call:         # a subclass's state calling its base class's: checked once
+                return fn(self, *args)
+            self._in_state_call = True
             try:
                 if self._fmi_state not in allowed:
                     raise FmiCallRefused(f"{name} is not allowed in {self._fmi_state} (FMI 2.0 state machine)")
-                if restoring and type(args[0]) is not dict and isinstance(args[0], (_RefusedState, _Deserialized)):
-                    self._check_restorable(args[0])
-                out = fn(self, *args)
-                if restoring:
-                    self._t_next = None        # the restored state's own time: the next step says it
-                return out
+                if not restoring:
+                    out = fn(self)
+                    if type(out) is dict:
+                        out[PARAMETERS_KEY] = self._parameter_record()
+                    return out
+                body, backup = self._check_restorable(args[0])
+                try:
+                    fn(self, body)
+                except Exception as exc:
+                    if backup is None:
+                        raise
+                    fn(self, backup)       # a blob's state that does not fit: the instance keeps its own
+                    raise FmiCallRefused(f"setFMUstate: refused a malformed state ({type(exc).__name__}: "
+                                         f"{str(exc)[:200]}); the instance keeps its state") from None
+                self._t_next = None        # the restored state's own time: the next step says it
+                return None
             except BaseException as exc:
                 _on_fatal(self, name, exc)
                 raise
+            finally:
+                self._in_state_call = False
     elif allowed is None:
         def call(self, vrs):
             try:
@@ -227,6 +252,10 @@ class TlpSlave(Fmi2Slave):
 
     log_categories = dict(Fmi2Slave.log_categories)
     default_experiment = DEFAULT_EXPERIMENT
+    nullable_state_parts = frozenset({"history", "coupling_history", "compliance", "top", "end_eval", "end_mass",
+                                      "end_strips", "_positions_state"})
+    """The parts of a state that are None in a fresh instance (nothing recorded yet): a restored state may
+    hold None there, nowhere else (tests/test_fmi_state_machine.py checks the list against each FMU)."""
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -237,6 +266,8 @@ class TlpSlave(Fmi2Slave):
         self._nonfinite: dict[int, float] = {}     # inputs set to NaN or inf, refused at the next step
         self._fixed_vrs: frozenset | None = None
         self._t_next: float | None = None          # where the next doStep must start (None: anywhere)
+        self._in_state_call = False
+        self._state_parts_seen: dict = {}          # the layout of each nullable state part, once shown
         super().__init__(**kwargs)
         self._units: dict[str, str] = {}
         self._bounds: dict[str, tuple] = {}         # name -> (min, max) written to the model description
@@ -477,7 +508,9 @@ class TlpSlave(Fmi2Slave):
 
     # ------------------------------------------------------------- FMU state
     def _get_fmu_state(self):
-        return super()._get_fmu_state()
+        # the parameters are in the parameter record, checked and never set on restore: pythonfmu's
+        # default state would set them all again from whatever a blob holds
+        return {v.name: v.getter() for v in self.vars.values() if v.causality != Fmi2Causality.parameter}
 
     def _set_fmu_state(self, state):
         return super()._set_fmu_state(state)
@@ -489,20 +522,51 @@ class TlpSlave(Fmi2Slave):
 
     @classmethod
     def _fmu_state_from_bytes(cls, data: bytes):
+        # never raise: pythonfmu 0.7 turns an exception here into fmi2Fatal without an instance to
+        # keep alive, and releases references it did not take (a crash after a few such calls)
         try:
             state = state_codec.decode(data, cls.__name__, CODE_VERSION)
         except state_codec.StateError as exc:
             return _RefusedState(str(exc))
+        except BaseException as exc:  # noqa: BLE001 - a decoder fault is a refusal too, with its reason
+            return _RefusedState(f"malformed state ({type(exc).__name__}: {str(exc)[:200]})")
         return _Deserialized(state) if isinstance(state, dict) else _RefusedState("not a state of this FMU")
 
-    def _check_restorable(self, state) -> None:
-        """Refuse a state that deserialisation refused, or one of another size than this instance's."""
+    def _parameter_record(self) -> dict:
+        """Every parameter's value, kept in each state: a state restored into an instance of other
+        parameters (another mesh, another hull) would show values not simulated. Fixed once stepping."""
+        record = self.__dict__.get("_parameters_fixed")
+        if record is None:
+            record = {v.name: v.getter() for v in self.vars.values() if v.causality == Fmi2Causality.parameter}
+            if self._fmi_state is STEPPING:
+                self._parameters_fixed = record
+        return record
+
+    def _check_restorable(self, state):
+        """The state to restore, without its parameter record, and, for a deserialised one, this
+        instance's own state to go back to if it does not fit; refused (with why) if deserialisation
+        refused it, if its parameters are not this instance's, or if it is of another size or layout."""
         if isinstance(state, _RefusedState):
             raise FmiCallRefused(f"setFMUstate: refused a serialised state: {state.reason}")
-        if getattr(self, "model", True) is not None:     # a body not built yet has nothing to compare
-            why = state_codec.incompatibility(dict(state), type(self)._get_fmu_state.__wrapped__(self))
-            if why:
-                raise FmiCallRefused(f"setFMUstate: a state of another size or layout: {why}")
+        if not isinstance(state, dict) or not isinstance(state.get(PARAMETERS_KEY), dict):
+            raise FmiCallRefused("setFMUstate: not a state of this FMU (no parameter record)")
+        saved, mine = state[PARAMETERS_KEY], self._parameter_record()
+        if saved is not mine:
+            diff = sorted(k for k in set(saved) | set(mine) if not _same_value(saved.get(k, ...), mine.get(k, ...)))
+            if diff:
+                k = diff[0]
+                raise FmiCallRefused(
+                    f"setFMUstate: a state of an instance with other parameters: {k} = {saved.get(k)!r} in the "
+                    f"state, {mine.get(k)!r} here" + (f" (and {len(diff) - 1} more)" if len(diff) > 1 else "")
+                    + "; restore it into an instance set up alike")
+        body = {k: v for k, v in state.items() if k != PARAMETERS_KEY}
+        if not isinstance(state, _Deserialized) or getattr(self, "model", True) is None:
+            return body, None       # the importer's own in-memory state, or a body not built yet
+        own = type(self)._get_fmu_state.__wrapped__(self)
+        why = state_codec.incompatibility(body, own, nullable=self.nullable_state_parts, seen=self._state_parts_seen)
+        if why:
+            raise FmiCallRefused(f"setFMUstate: a state of another size or layout: {why}")
+        return body, own
 
     # ------------------------------------------------------------- timing
     def declare_timing(self):

@@ -6,7 +6,8 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write", "write_text", "write_csv", "umask_mode", "save_figure"]
+__all__ = ["atomic_write", "write_text", "write_csv", "write_json", "json_text", "read_json_row", "umask_mode",
+           "save_figure"]
 
 
 def umask_mode(mode: int = 0o666) -> int:
@@ -60,3 +61,42 @@ def save_figure(fig, path: Path, **kwargs) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fmt = path.suffix.lstrip(".").lower() or "png"
     return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, **kwargs))
+
+
+def _strict(o):
+    """``o`` with numpy values made Python ones and every NaN or infinity made None: JSON has no such
+    numbers, and strict readers (JavaScript's JSON.parse, jq, Go, serde) refuse Python's NaN."""
+    import math
+
+    import numpy as np
+    if isinstance(o, dict):
+        return {str(k): _strict(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_strict(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _strict(o.tolist())
+    if isinstance(o, np.generic):
+        o = o.item()
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o
+
+
+def json_text(obj, indent: int | None = 1) -> str:
+    """``obj`` as strict JSON (RFC 8259): NaN and infinities written as null, numpy values as numbers."""
+    import json
+    return json.dumps(_strict(obj), indent=indent, allow_nan=False)
+
+
+def write_json(path: Path, obj, indent: int | None = 1) -> Path:
+    """``obj`` as strict JSON (:func:`json_text`) into ``path`` through :func:`atomic_write`."""
+    return write_text(path, json_text(obj, indent))
+
+
+def read_json_row(text: str) -> dict:
+    """A summary row written by :func:`write_json`: its top-level nulls read back as NaN (a statistic
+    that could not be computed), so that the row's numbers stay numbers."""
+    import json
+    import math
+    row = json.loads(text)
+    return {k: (math.nan if v is None else v) for k, v in row.items()} if isinstance(row, dict) else row

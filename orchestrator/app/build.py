@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 import fmus
-from orchestrator.app.atomic import umask_mode, write_text
+from orchestrator.app.atomic import umask_mode, write_json
 
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 DEFAULT_OUT = Path("build") / "fmus"
@@ -99,6 +99,15 @@ def package_name(digest: str | None = None) -> str:
     return PACKAGE_PREFIX + (digest or source_hash())[:12]
 
 
+def _not_sources(folder: str, names: list[str]) -> set[str]:
+    """What :func:`_copy_package` leaves out of ``folder``: all but Python sources, subpackages and the
+    FMUs' documentation intros (shutil.copytree's ``ignore``)."""
+    keep_html = Path(folder).resolve() == FMU_INTROS
+    return {n for n in names
+            if n == "__pycache__" or n.startswith(".")
+            or not ((Path(folder) / n).is_dir() or n.endswith(".py") or (keep_html and n.endswith(".html")))}
+
+
 def _copy_package(dest: Path, name: str) -> Path:
     """The ``fmus`` package copied to ``dest/name``, every import of ``fmus`` rewritten to ``name``.
 
@@ -107,7 +116,8 @@ def _copy_package(dest: Path, name: str) -> Path:
     build finds every module even after the first one's extraction folder was removed (an importer
     removes it when it frees the instance)."""
     target = dest / name
-    shutil.copytree(FMUS_DIR, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    # the sources only: whatever else lies in the folder (an FMU, a user's file) is not the physics
+    shutil.copytree(FMUS_DIR, target, ignore=_not_sources)
     modules = []
     for f in sorted(target.rglob("*.py")):
         text = f.read_text()
@@ -247,6 +257,10 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
     if config.tendon_nodes < 2 or config.hull_strips < 1:
         raise ValueError(f"build config {config}: tendon_nodes must be >= 2 and hull_strips >= 1")
     out = Path(out_dir)
+    if out.resolve().is_relative_to(FMUS_DIR):
+        raise ValueError(f"--out {out_dir}: inside the FMUs' source package ({FMUS_DIR}), which every build "
+                         "copies into its FMUs (each later build would carry the earlier ones); choose a folder "
+                         "outside it, for example build/fmus")
     out.mkdir(parents=True, exist_ok=True)
     digest = source_hash()
     with tempfile.TemporaryDirectory(prefix="tlp_build_") as tmp:
@@ -264,7 +278,7 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
                     del sys.modules[name]
     info = {"format": BUILD_FORMAT, "config": asdict(config), "source_sha256": digest, "package": package_name(digest),
             "fmus": {k: v.name for k, v in built.items()}}
-    write_text(out / "build-info.json", json.dumps(info, indent=2))
+    write_json(out / "build-info.json", info, indent=2)
     return built
 
 

@@ -1,13 +1,12 @@
 """A run's record beside its time series: ``run.json`` (status, scenario, seed, versions, diagnostics)."""
 from __future__ import annotations
 
-import json
 import platform
 from pathlib import Path
 
 import numpy as np
 
-from orchestrator.app.atomic import write_text
+from orchestrator.app.atomic import write_json
 
 __all__ = ["versions", "write_run_json"]
 
@@ -43,4 +42,4 @@ def write_run_json(path: Path, scenario, result) -> None:
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
            "applied_sea": _applied_sea(scenario), **result.extra}
     # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
-    write_text(path, json.dumps(doc, indent=2, default=float))
+    write_json(path, doc, indent=2)

@@ -23,7 +23,6 @@ Design:
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
@@ -36,7 +35,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sstats
 
-from orchestrator.app.atomic import atomic_write, write_csv, write_text
+from orchestrator.app.atomic import atomic_write, read_json_row, write_csv, write_json
 from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, join_flags, lead_estimate
 from orchestrator.analysis.extreme_samples import block_length, censored_at_failure, extreme_sample
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
@@ -229,7 +228,7 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
     final = runs / folder
     done = final / "summary.json"
     if done.is_file():
-        return {**json.loads(done.read_text()), "skipped": True}
+        return {**read_json_row(done.read_text()), "skipped": True}
     if fmu_dir and not Path(fmu_dir).is_dir():
         if fmu_dir_given:
             raise SetupError(f"--fmu-dir {fmu_dir}: not a folder on worker {socket.gethostname()}")
@@ -248,12 +247,12 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
         return {"setup_error": f"{tag}: {' '.join(res.message.split())}"}
     row = _summarise(sc, tag, tmp, res, analysis)
     row["scenario_sha256"] = sc.identity()
-    (tmp / "summary.json").write_text(json.dumps(row, indent=1))
+    write_json(tmp / "summary.json", row)
     try:
         os.rename(tmp, final)       # atomic: the folder appears complete or not at all
     except OSError:                 # another worker finished the same realisation first
         shutil.rmtree(tmp, ignore_errors=True)
-        return {**json.loads(done.read_text()), "skipped": True}
+        return {**read_json_row(done.read_text()), "skipped": True}
     return row
 
 
@@ -380,7 +379,7 @@ def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
                           wall_time=row["wall_time_s"])
     new = {**_summarise(r.scenario, r.tag, out / "runs" / r.folder, res, analysis),
            "worker": row.get("worker", ""), "scenario_sha256": row["scenario_sha256"]}
-    write_text(out / "runs" / r.folder / "summary.json", json.dumps(new, indent=1))
+    write_json(out / "runs" / r.folder / "summary.json", new)
     return new
 
 
@@ -388,7 +387,7 @@ def _done(out: Path, r: Realisation) -> dict | None:
     p = out / "runs" / r.folder / "summary.json"
     if not p.is_file():
         return None
-    row = json.loads(p.read_text())
+    row = read_json_row(p.read_text())
     return row if row.get("scenario_sha256") == r.scenario.identity() else None
 
 
@@ -683,5 +682,5 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
             "wall_time_s": time.perf_counter() - t0, "workers": workers if not scheduler else scheduler,
             "summary": str(out / "summary.csv"), "statistics": str(out / "ensemble_statistics.csv"),
             "figures": [str(p) for p in figures]}
-    write_text(out / "ensemble.json", json.dumps(info, indent=1))
+    write_json(out / "ensemble.json", info)
     return info

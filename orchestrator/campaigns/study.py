@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import copy
-import json
 import multiprocessing
 import os
 import shutil
@@ -21,7 +20,7 @@ from importlib import resources
 from pathlib import Path
 
 from orchestrator.app import toml_io
-from orchestrator.app.atomic import write_text
+from orchestrator.app.atomic import write_json
 from orchestrator.app.scenario import ScenarioError, load_scenario, unused_tendon_keys
 
 __all__ = ["RunSpec", "Study", "load_study", "run_study", "RunRecord"]
@@ -210,5 +209,5 @@ def run_study(study: Study, out: Path, jobs: int | None = None, fmu_dirs: dict |
                 f"{rec.wall_time:.0f} s wall, {time.perf_counter() - t0:.0f} s elapsed{note}")
     result = [records[r.key] for r in study.runs]
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    write_text(out / "runs" / "index.json", json.dumps([r.as_dict() for r in result], indent=2))
+    write_json(out / "runs" / "index.json", [r.as_dict() for r in result], indent=2)
     return result

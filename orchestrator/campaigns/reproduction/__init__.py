@@ -10,15 +10,13 @@ run and the model give), ``claims`` (the judgement), ``figures``,
 """
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
-import numpy as np
 
 from fmus.hull.equilibrium import pitch_stiffness, stable_equilibrium
 from fmus.hull.properties import ADDED_MASS_READINGS
-from orchestrator.app.atomic import write_text
+from orchestrator.app.atomic import write_json
 from orchestrator.campaigns.reproduction.analysis import (analyse_run, hull_to_tendon_inertia_load, pm_band,
                                                           upright_volume_factor)
 from orchestrator.campaigns.reproduction.claims import evaluate_claims
@@ -30,14 +28,6 @@ from orchestrator.reference.modes import natural_modes
 
 __all__ = ["reproduce", "PAPER", "JUDGE", "analyse_run", "pm_band", "hull_to_tendon_inertia_load",
            "upright_volume_factor", "evaluate_claims"]
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(type(o))
 
 
 def _modes_and_equilibria(st, cases):
@@ -113,7 +103,7 @@ def _reproduce(out: Path, quick: bool, jobs, study: str, log, fmu_dir) -> Path:
                "modes": {f"{c}-{m}": v.as_dict() for (c, m), v in modes.items()},
                "runs": [{k: v for k, v in a.items() if k not in ("data", "psd")} for a in an.values()],
                "wall_time_s": time.perf_counter() - t_start}
-    write_text(out / "results.json", json.dumps(results, indent=1, default=_json_default))
+    write_json(out / "results.json", results)
     log(f"reproduce: {n_ok} hold, {n_no} do not, {n_na} n/a of {len(claims)} claims"
         f"{' (a smoke test: windows too short to count)' if quick else ''}; report in {out / 'report.md'} "
         f"({time.perf_counter() - t_start:.0f} s)")
