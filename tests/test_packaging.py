@@ -120,3 +120,25 @@ def test_a_build_into_the_source_package_is_refused_and_only_sources_are_packed(
     assert _not_sources(str(tmp_path), names) == {"TlpTendonBeam.fmu", "build-info.json", "notes.txt", "__pycache__",
                                                   ".building-x"}
     assert _not_sources(str(FMU_INTROS), ["hull.html", "x.fmu"]) == {"x.fmu"}
+
+
+def test_a_damaged_cached_fmu_is_rebuilt_once_and_said_so(tmp_path):
+    """A cached FMU overwritten (by export-ssp --out, by hand) or truncated was used as it was by every
+    later run: build-info.json keeps each FMU's SHA-256, and the next run rebuilds it, saying why."""
+    import json as _json
+
+    from orchestrator.app.build import BuildConfig, file_sha256
+    from orchestrator.app.runner import ensure_fmus
+    lines = []
+    out = ensure_fmus(BuildConfig(), base=tmp_path, log=lines.append)
+    assert lines and "building FMUs" in lines[0] and "(" not in lines[0]
+    hull = out / "TlpHull.fmu"
+    hull.write_bytes(hull.read_bytes()[:1000])
+    lines.clear()
+    assert ensure_fmus(BuildConfig(), base=tmp_path, log=lines.append) == out
+    assert "(TlpHull.fmu is damaged (its SHA-256 is not the one its build recorded))" in lines[0], lines
+    assert file_sha256(hull) == _json.loads((out / "build-info.json").read_text())["sha256"]["TlpHull.fmu"]
+    assert zipfile.is_zipfile(hull) and len(hull.read_bytes()) > 1000
+    lines.clear()
+    ensure_fmus(BuildConfig(), base=tmp_path, log=lines.append)
+    assert lines == []                                 # healed: used as it is

@@ -111,6 +111,12 @@ def test_step_settings_that_cannot_be_honoured_are_refused():
              ({"run": {"macro_step": 0.03}}, "run.output_interval = 0.1 s cannot be honoured"),
              ({"run": {"duration": 10.01}}, "run.duration = 10.01 s cannot be honoured"),
              ({"run": {"shape_interval": 0.125}}, "run.shape_interval = 0.125 s cannot be honoured"),
+             # 4e10 rows of tendon_shape.csv once passed: a snapshot is one row per node
+             ({"run": {"duration": 1e6, "macro_step": 1.0, "output_interval": 1.0, "shape_interval": 1.0},
+               "hull": {"max_substep": 0.5}, "tendon": {"max_substep": 0.5}},
+              "run.shape_interval = 1.0 s costs too much"),
+             ({"run": {"duration": 3600.0, "shape_interval": 0.05}, "build": {"tendon_nodes": 200}},
+              "run.shape_interval = 0.05 s costs too much"),
              ({"run": {"macro_step": 5.0}}, "run.macro_step = 5.0 s is out of range"),
              ({"tendon": {"max_substep": 1e-300}}, "tendon.max_substep = 1e-300 s is out of range"),
              ({"tendon": {"max_substep": 1e-6}, "run": {"duration": 1e6}}, "tendon.max_substep = 1e-06 s costs too much"),

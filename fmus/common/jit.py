@@ -13,7 +13,10 @@ inside an FMU). Any change to any of those files gives a new hash, so a
 stale cache never runs, even where a kernel calls one in another file
 (numba's own stamp is per file and misses that). Where the folder cannot be
 written, kernels are compiled at every start (slower, still correct) and
-``CACHE_STATUS`` says why.
+``CACHE_STATUS`` says why. A damaged entry (a truncated index or data file)
+is removed and compiled again, and an entry that cannot be stored (a full
+disk) leaves the kernel compiled for the process: each with a warning and
+a line in ``HEALED``, never a failed run.
 
 Setting ``TLP_COSIM_NO_JIT=1`` runs the kernels as plain Python (numba's
 ``NUMBA_DISABLE_JIT``), for debugging; it is slow.
@@ -28,7 +31,7 @@ from pathlib import Path
 import numba
 from numba.core import caching
 
-__all__ = ["kernel", "SOURCE_HASH", "CACHE_DIR", "CACHE_STATUS", "cache_root"]
+__all__ = ["kernel", "SOURCE_HASH", "CACHE_DIR", "CACHE_STATUS", "HEALED", "cache_root"]
 
 _PKG_ROOT = Path(__file__).resolve().parent.parent
 
@@ -98,6 +101,60 @@ class _SharedLocator(caching._CacheLocator):
 
 if _SharedLocator not in caching.CacheImpl._locator_classes:
     caching.CacheImpl._locator_classes.insert(0, _SharedLocator)
+
+HEALED: list[str] = []
+"""What this process found wrong with the cache and worked round, one line each (also warned)."""
+
+
+def _ours(cache) -> bool:
+    return isinstance(getattr(getattr(cache, "_impl", None), "locator", None), _SharedLocator)
+
+
+def _heal(cache, what: str, exc: BaseException) -> None:
+    import warnings
+    line = (f"the compiled-kernel cache {cache._cache_path} {what} ({type(exc).__name__}: "
+            f"{' '.join(str(exc).split())[:120]})")
+    HEALED.append(line)
+    warnings.warn(line, RuntimeWarning, stacklevel=3)
+
+
+_numba_load = caching.Cache.load_overload
+_numba_save = caching.Cache.save_overload
+
+
+def _load_or_heal(self, sig, target_context):
+    """numba's load, but a damaged entry of our cache (a truncated or overwritten index or data file:
+    numba raises UnpicklingError, EOFError, UnicodeDecodeError...) is removed and compiled again,
+    once, with a warning, instead of failing every later run."""
+    try:
+        return _numba_load(self, sig, target_context)
+    except Exception as exc:  # noqa: BLE001 - whatever the damaged file makes pickle raise
+        if not _ours(self):
+            raise
+        cf = self._cache_file
+        stem = Path(cf._index_path).name.rsplit(".", 1)[0]
+        for f in Path(self._cache_path).glob(stem + ".*"):
+            try:
+                f.unlink()
+            except OSError:
+                pass
+        _heal(self, "was damaged: its files for this kernel were removed and it is compiled again", exc)
+        return None
+
+
+def _save_or_go_on(self, sig, data):
+    """numba's save, but a cache that cannot take the entry (a full disk, a folder made read-only) leaves
+    the kernel compiled for this process, with a warning, instead of failing the run."""
+    try:
+        return _numba_save(self, sig, data)
+    except OSError as exc:
+        if not _ours(self):
+            raise
+        _heal(self, "could not store a compiled kernel: it is compiled again in every process", exc)
+
+
+caching.Cache.load_overload = _load_or_heal
+caching.Cache.save_overload = _save_or_go_on
 
 _CACHE = CACHE_STATUS == "cached"
 

@@ -31,7 +31,7 @@ DEFAULT_OUT = Path("build") / "fmus"
 
 # The layout of a build (the package and script names inside the FMUs, build-info.json): a build of
 # another layout is rebuilt even where the sources are the same.
-BUILD_FORMAT = 2
+BUILD_FORMAT = 3
 
 # FMU options: state get/set so a master can roll back; serialisation for saving runs.
 _FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True)
@@ -276,8 +276,14 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
                 f = getattr(mod, "__file__", None) or ""
                 if f.startswith(tmp):
                     del sys.modules[name]
+    try:        # a partial build (``only``) keeps the record of the FMUs it did not rebuild
+        old = json.loads((out / "build-info.json").read_text())
+        kept = old["sha256"] if (old.get("source_sha256"), old.get("config")) == (digest, asdict(config)) else {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        kept = {}
     info = {"format": BUILD_FORMAT, "config": asdict(config), "source_sha256": digest, "package": package_name(digest),
-            "fmus": {k: v.name for k, v in built.items()}}
+            "fmus": {k: v.name for k, v in built.items()},
+            "sha256": {**kept, **{v.name: file_sha256(v) for v in built.values()}}}
     write_json(out / "build-info.json", info, indent=2)
     return built
 
@@ -310,13 +316,42 @@ def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder
 
 
 def needs_build(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConfig()) -> bool:
-    """True when an FMU is missing, or was built from other sources or sizes."""
+    """True when an FMU is missing, damaged, or was built from other sources or sizes."""
+    return bool(build_problem(out_dir, config))
+
+
+def build_problem(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConfig()) -> str:
+    """Why the FMUs in ``out_dir`` cannot be used for ``config`` ('' when they can): none built, built from
+    other sources or sizes, one missing, or one whose bytes are not those the build wrote (truncated,
+    overwritten: ``build-info.json`` keeps each FMU's SHA-256)."""
     out = Path(out_dir)
     try:
         info = json.loads((out / "build-info.json").read_text())
     except (OSError, ValueError):
-        return True
-    if (info.get("source_sha256") != source_hash() or info.get("config") != asdict(config)
-            or info.get("format") != BUILD_FORMAT):
-        return True
-    return any(not (out / f"{s.model_identifier}.fmu").is_file() for s in available_specs())
+        return "no build here"
+    if not isinstance(info, dict):
+        return "build-info.json is damaged"
+    if info.get("format") != BUILD_FORMAT:
+        return "built by another version of tlp-cosim"
+    if info.get("source_sha256") != source_hash():
+        return "built from other sources"
+    if info.get("config") != asdict(config):
+        return "built for other sizes"
+    hashes = info.get("sha256") or {}
+    for spec in available_specs():
+        fmu = out / f"{spec.model_identifier}.fmu"
+        if not fmu.is_file():
+            return f"{fmu.name} is missing"
+        if hashes.get(fmu.name) != file_sha256(fmu):
+            return f"{fmu.name} is damaged (its SHA-256 is not the one its build recorded)"
+    return ""
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+

@@ -39,8 +39,11 @@ def ensure_fmus(config: _build.BuildConfig, base: Path | None = None, log=print)
     """The folder of FMUs built for ``config`` under ``base`` (default: :func:`fmu_cache_dir`); (re)built
     when missing or older than the sources."""
     out = build_dir_for(config, base)
-    if _build.needs_build(out, config):
-        log(f"building FMUs for {config.tendon_nodes} tendon nodes and {config.hull_strips} hull strips in {out}")
+    why = _build.build_problem(out, config)
+    if why:
+        # a damaged FMU (one overwritten by hand or by another tool) is rebuilt, not used, and said so
+        log(f"building FMUs for {config.tendon_nodes} tendon nodes and {config.hull_strips} hull strips in {out}"
+            + ("" if why == "no build here" else f" ({why})"))
         _build.build_all(out, config, log=log)
     return out
 
@@ -171,6 +174,13 @@ def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress
     return res
 
 
+def cache_unwritable(folder: Path) -> str:
+    """Why the kernel cache ``folder`` cannot be written ('' when it can), as the FMUs will find it."""
+    from fmus.common.jit import _writable
+    status = _writable(Path(folder))
+    return "" if status == "cached" else status.removeprefix("not cached: ")
+
+
 def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
     cfg = _build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"])
     if fmu_dir is not None:
@@ -183,7 +193,11 @@ def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
     else:
         paths = fmu_paths(ensure_fmus(cfg, build_base, log=log), sc["tendon"]["model"])
         check_fmu_files(paths)
-    if not _build.kernels_cached(paths["hull"]):
+    cache = _build.kernel_cache_dir(paths["hull"])
+    if cache is not None and (why := cache_unwritable(cache)):
+        log(f"warning: {why}: the FMUs compile their physics kernels again in every run (about 20 s each, "
+            "several times the time of a short run); set TLP_COSIM_CACHE_DIR to a writable folder")
+    elif not _build.kernels_cached(paths["hull"]):
         log("compiling the physics kernels of these FMUs (numba; once per version of the sources, about "
-            "20 s; cached in " + str(_build.kernel_cache_dir(paths["hull"]).parent) + ")")
+            "20 s; cached in " + str(cache.parent) + ")")
     return CoSimulation(sc, paths, out, progress=progress).run()

@@ -169,7 +169,7 @@ def _validate(d: dict, origin: str) -> Scenario:
         _check_tendon_keys_used(t)
         # the sea as the FMUs will make it (a spectrum, its peak below omega_max, a current profile)
         _in("waves", make_wave_field, w)
-        _check_steps(r, t, h)
+        _check_steps(r, t, h, d["build"]["tendon_nodes"])
         if abs(w["depth"] - h["water_depth"]) > 1e-9:
             raise ParameterError("waves.depth", w["depth"], f"equal to hull.water_depth = {h['water_depth']}",
                                  "m", problem="disagrees with the hull")
@@ -223,8 +223,9 @@ def _multiple(name: str, value: float, step: float) -> None:
                              f"{max(1, round(k)) * step:g} s)", "s", problem="cannot be honoured")
 
 
-def _check_steps(r: dict, t: dict, h: dict) -> None:
-    """Step settings that can be honoured exactly, at a cost that can be paid."""
+def _check_steps(r: dict, t: dict, h: dict, nodes: int) -> None:
+    """Step settings that can be honoured exactly, at a cost that can be paid (``nodes``: the tendon's,
+    one row each per snapshot)."""
     dt, T = r["macro_step"], r["duration"]
     if dt > T:
         raise ParameterError("run.macro_step", dt, f"<= run.duration = {T:g} s", "s", problem="is longer than the run")
@@ -239,6 +240,10 @@ def _check_steps(r: dict, t: dict, h: dict) -> None:
     if T / r["output_interval"] > MAX_ROWS:
         raise ParameterError("run.output_interval", r["output_interval"], f">= run.duration / {MAX_ROWS:.0e} = "
                              f"{T / MAX_ROWS:g} s (at most {MAX_ROWS:.0e} rows)", "s", problem="costs too much")
+    if r["shape_interval"] != 0.0 and T / r["shape_interval"] * nodes > MAX_ROWS:
+        raise ParameterError("run.shape_interval", r["shape_interval"], f">= run.duration * build.tendon_nodes / "
+                             f"{MAX_ROWS:.0e} = {T * nodes / MAX_ROWS:g} s (at most {MAX_ROWS:.0e} rows of "
+                             "tendon_shape.csv, one per node and snapshot)", "s", problem="costs too much")
     for key, sub in (("hull.max_substep", h["max_substep"]), ("tendon.max_substep", t["max_substep"])):
         n = T / min(sub, dt)
         if n > MAX_STEPS:
