@@ -40,8 +40,9 @@ def ours(sc, H: float, fmu_dir, out: Path, coupling: str | None = None):
     """Our master at step H: (hull surge at every 0.2 s from 0.2 s, status, end time)."""
     from orchestrator.app.runner import run_scenario
     run = {"macro_step": H, "output_interval": max(H, 0.2)}
-    if coupling:
+    if coupling:       # the exchange libcosim runs, unstable where its gain exceeds one: that is the study
         run["coupling"] = coupling
+        run["allow_unstable_coupling"] = True
     res = run_scenario(sc.with_overrides({"run": run}), out, fmu_dir=fmu_dir, progress=False, log=lambda *a: None)
     d = np.atleast_1d(np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True))
     return d["hull_surge_m"][1:], res.status, res.end_time

@@ -3,6 +3,7 @@ with both tendon models, and with bad input."""
 import functools
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -176,6 +177,20 @@ def test_explicit_hull_receives_motion_fails_where_its_loop_gain_exceeds_one(M, 
     sc = load_scenario("case1").with_overrides({**ov, "run": {"duration": 10.0, "macro_step": H,
                                                               "output_interval": 0.1,
                                                               "coupling": "explicit-hull-motion", **SWEEP_RUN}})
+    # by default, one whose one-step gain exceeds one (the heavy hull's: 91 and 166) is refused before its
+    # first step, naming its gain. That estimate leaves out the light hull's pitch-buoyancy path (0.021 at
+    # 0.05 s, where it diverges): that run goes on, and its stop carries a note that it may be numerical
+    out = tmp_path / f"refused{M:g}_{H}"
+    res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), out, progress=False).run()
+    if stable:
+        assert res.status == "completed", res.message
+    elif M > 1e3:
+        assert res.extra.get("setup_failed") and res.end_time == 0.0
+        assert re.search(r"explicit-hull-motion'?: its loop gain at run.macro_step = \S+ s is \S+ \(> 1", res.message)
+    else:
+        assert res.status == "failed" and "may be its numerical divergence rather than physics" in res.message
+    # allowed, it shows that the gain is right: it blows up exactly where the gain exceeds one
+    sc = sc.with_overrides({"run": {"allow_unstable_coupling": True}})
     out = tmp_path / f"explicit{M:g}_{H}"
     res = CoSimulation(sc, fmu_paths(fmu_dir, "beam"), out, progress=False).run()
     d = read(out)

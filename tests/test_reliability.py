@@ -77,6 +77,12 @@ BAD = [
     (["ensemble", "case1", "--seeds", "x"], "--seeds 'x': 'x' is not an integer"),
     (["ensemble", "case1", "--seeds", "1", "--hs", "nan"], "--hs 'nan': 'nan' is not finite"),
     (["export-ssp", "case1", "--dt", "5"], "--dt 5.0: the step must be in (0, 1] s"),
+    # numerical blow-ups are not reported as physics: an explicit exchange of loop gain 306 once ended as
+    # "tendon slack", and a Newton without correctors accepted residuals of 3.4e9 N
+    (["run", "case1", "--duration", "1", "--coupling", "explicit-hull-motion"],
+     "run.coupling = 'explicit-hull-motion': its loop gain at run.macro_step = 0.05 s is"),
+    (["run", "case1", "--duration", "1", "--coupling", "explicit-jacobi-hull-motion"], "(> 1: the explicit exchange diverges"),
+    (["run", "case1", "--duration", "1", "--iterations", "0"], "run.coupling_iterations = 0 is out of range"),
 ]
 
 
@@ -87,7 +93,8 @@ def test_bad_input_is_one_line_and_exit_2(args, expect, files, fmu_dir):
         args += ["--fmu-dir", str(fmu_dir)]
     r = cli(*args, "--out", str(files / "out")) if args[0] in ("run", "ensemble") and "--out" not in args \
         else cli(*args)
-    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    # the one-time compile notice of a fresh kernel cache may come first (the coupling cases load the FMUs)
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip() and not ln.startswith("compiling the physics kernels")]
     assert r.returncode == 2, r.stderr
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
     assert expect.format(d=files) in lines[0], lines[0]

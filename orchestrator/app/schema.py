@@ -63,7 +63,10 @@ RUN_KEYS = (
     P("forcing", "all", "", "none: free vibration; hull: waves on the hull only; all: hull and tendon", str,
       choices=FORCING),
     P("coupling", "auto", "", "Coupling scheme (docs/coupling.md)", str),
-    P("coupling_iterations", 15, "", "Corrector iterations of the coupling scheme", int, 0, 50),
+    P("coupling_iterations", 15, "", "Corrector iterations of the coupling scheme (at least 1: without a "
+      "corrector the Newton is the explicit exchange, which is coupling = explicit-hull-motion)", int, 1, 50),
+    P("allow_unstable_coupling", False, "", "Run an explicit coupling scheme whose loop gain exceeds one for the "
+      "scenario (it blows up: for studies of the instability); refused before the run otherwise", bool),
     P("coupling_rel_tol", 1e-6, "", "Relative tolerance of the Newton coupling", float, 0.0, 1.0),
     P("coupling_joint_tol", 1e-9, "m/s", "Joint-velocity tolerance of IJCSA", float, 0.0, 1.0),
     P("coupling_beta", 0.5, "", "Relaxation of the coupling correction", float, 0.0, 2.0),

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.engine.coupling import (JACOBI, JACOBI_SCHEMES, choose_pairing, choose_scheme, make_algorithm,
-                                          scheme_class)
+from orchestrator.engine.coupling import (JACOBI, JACOBI_PAIRINGS, ExplicitMotionForce, choose_pairing, choose_scheme,
+                                          make_algorithm, scheme_class)
 from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, rest_state
 from orchestrator.engine.observers import (FaceCrossingObserver, ProgressObserver, TendonShapeObserver,
                                            TimeSeriesObserver)
@@ -41,6 +41,28 @@ __all__ = ["CoSimulation", "RunResult", "InterfaceError", "CouplingError", "FmuS
 
 _HULL_EXTRA = ["hinge_x", "hinge_y", "pitch", "cm_y", "top_wet", "bottom_dry"]
 _TENDON_EXTRA = ["probe_y", "setdown"]
+
+
+EXPLICIT_PAIRING = {ExplicitMotionForce.name: "hull-motion", **{c.name: c.pairing for c in JACOBI_PAIRINGS.values()}}
+"""Each explicit scheme's pairing, whose loop gain (``explicit_loop_gains``) says whether it is stable."""
+
+
+def _refuse_unstable(scheme: str, gains: dict, step: float) -> None:
+    gain = gains[EXPLICIT_PAIRING[scheme]]
+    if gain <= 1.0:
+        return
+    other = min(gains, key=gains.get)
+    hint = (f"explicit-jacobi-{other} (loop gain {gains[other]:.3g})" if gains[other] < 1.0 else
+            "a smaller run.macro_step")
+    raise UnstableCouplingError(
+        f"run.coupling = {scheme!r}: its loop gain at run.macro_step = {step:g} s is {gain:.3g} (> 1: the explicit "
+        f"exchange diverges and the run would end in a blow-up that looks physical); use the default coupling "
+        f"(auto) or {hint}, or set run.allow_unstable_coupling = true to run it anyway (docs/coupling.md)")
+
+
+class UnstableCouplingError(ValueError):
+    """An explicit coupling scheme whose loop gain exceeds one for the scenario: it would blow up within a
+    few steps and end as a physical-looking stop (a slack tendon); refused before the first step."""
 
 
 class CouplingError(RuntimeError):
@@ -75,9 +97,11 @@ class FmuSystem:
             tension, lateral_mass, _ = rest_state(self.paths["hull"], sc)
             # the explicit exchange's loop gain of each pairing ({pairing: gain}); None for the others
             self.jacobi_gains = None
-            if run["coupling"] == JACOBI or run["coupling"] in JACOBI_SCHEMES:
+            if run["coupling"] == JACOBI or run["coupling"] in EXPLICIT_PAIRING:
                 self.jacobi_gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
                 self.scheme = choose_pairing(self.jacobi_gains) if run["coupling"] == JACOBI else run["coupling"]
+                if not run["allow_unstable_coupling"]:
+                    _refuse_unstable(self.scheme, self.jacobi_gains, float(run["macro_step"]))
             else:
                 self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
                                             sc["tendon"]["length"], tension, float(run["macro_step"]))
@@ -330,6 +354,10 @@ class CoSimulation:
         with stop_requests() as stop:
             try:
                 fmus = FmuSystem(self.sc, self.paths)
+            except UnstableCouplingError as exc:
+                # refused before the first step: a fault of the setup, nothing to keep
+                return RunResult("failed", self.out_dir, 0.0, time.perf_counter() - t_wall0, str(exc), {}, {}, cols,
+                                 {**extra, "setup_failed": True})
             except FmuError as exc:
                 if stop.signum is not None:  # a Ctrl-C inside an FMU's initialisation fails that call
                     exc = Interrupted(stop.signum)
@@ -355,6 +383,11 @@ class CoSimulation:
                 timing.update(fmus.physics_times())
                 fmus.close()
         status, message = end_status(end)
+        if status == "failed" and fmus.scheme in EXPLICIT_PAIRING:
+            gain = fmus.jacobi_gains[EXPLICIT_PAIRING[fmus.scheme]]
+            message += (f"\n  note: run.coupling = {fmus.scheme} is an explicit exchange (loop gain {gain:.3g} at this step, "
+                        "by the one-step estimate of docs/coupling.md): a stop like this one may be its numerical "
+                        "divergence rather than physics; the default coupling (auto) tells them apart")
         extra["face_crossings"] = self.faces.record()
         return RunResult(status, self.out_dir, end.time, time.perf_counter() - t_wall0, message, diag, timing,
                          cols, extra)
