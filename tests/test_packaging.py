@@ -142,3 +142,16 @@ def test_a_damaged_cached_fmu_is_rebuilt_once_and_said_so(tmp_path):
     lines.clear()
     ensure_fmus(BuildConfig(), base=tmp_path, log=lines.append)
     assert lines == []                                 # healed: used as it is
+
+
+def test_the_result_folder_the_docs_name_is_the_one_run_writes():
+    """The README and docs/results.md name the folder of `tlp-cosim run case1 --duration 200`; its hash
+    changes with any default, so the docs are held to it."""
+    import re
+
+    from orchestrator.app.runner import default_out_dir
+    want = default_out_dir(load_scenario("case1").with_overrides({"run": {"duration": 200.0}}), "cosim").name
+    root = Path(__file__).parents[1]
+    for doc in ("README.md", "docs/results.md"):
+        named = set(re.findall(r"case1_beam_all_hs9_seed1-[0-9a-f]{8}", (root / doc).read_text()))
+        assert named == {want}, (doc, named, want)

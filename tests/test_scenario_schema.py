@@ -265,3 +265,22 @@ def test_retired_hull_keys_are_refused_with_a_hint(tmp_path, key, value, hint):
     with pytest.raises(ScenarioError, match=f"hull.{key} was replaced by hull.added_mass") as err:
         load_scenario(str(f))
     assert hint in str(err.value) and "\n" not in str(err.value)
+
+
+def test_gravity_and_water_density_have_one_home_that_every_model_reads():
+    """hull.g, hull.water_density, tendon.g, tendon.water_density and waves.g could contradict each other:
+    [environment] holds them once, each FMU gets them from there, and the old keys are refused with
+    the hint."""
+    for section, key in [("hull", "g"), ("hull", "water_density"), ("tendon", "g"), ("tendon", "water_density"),
+                         ("waves", "g")]:
+        with pytest.raises(ScenarioError, match=rf"{section}\.{key} moved to \[environment\] {key}"):
+            scenario_from_data({section: {key: 9.8 if key == "g" else 1000.0}})
+    sc = scenario_from_data({"environment": {"g": 9.7, "water_density": 1020.0}})
+    assert sc.hull_parameters()["g"] == sc.tendon_parameters()["g"] == sc.waves_parameters()["g"] == 9.7
+    assert sc.hull_parameters()["water_density"] == sc.tendon_parameters()["water_density"] == 1020.0
+    # and the physics follows: the tendon's net buoyancy (rho Ao - rhoT As) g and the sea's dispersion
+    base = load_scenario("case1")
+    assert sc.beam_properties().net_buoyancy != base.beam_properties().net_buoyancy
+    from fmus.waves.sea_parameters import make_wave_field
+    k = make_wave_field(sc.waves_parameters()).k
+    assert np.all(k > make_wave_field(base.waves_parameters()).k)      # a smaller g: shorter waves at one frequency

@@ -185,7 +185,7 @@ class Results:
         pts = [float(y) for y in np.atleast_1d(points)]
         if not pts or not all(np.isfinite(pts)):
             raise ValueError(f"elevation points {points!r}: give finite positions y [m]")
-        field = make_wave_field(self.scenario["waves"])
+        field = make_wave_field(self.scenario.waves_parameters())
         t = self.timeseries.index.to_numpy(float)
         return pd.DataFrame({f"eta_y{y:.10g}m_m": field.elevation(y, t) for y in pts}, index=self.timeseries.index)
 

@@ -29,7 +29,7 @@ def _applied_sea(scenario) -> dict | None:
     """The sea as the wave code made it (the resolved Tp and gamma, a table's own Hs; fmus/waves)."""
     from fmus.waves.sea_parameters import applied_sea
     try:
-        return applied_sea(scenario["waves"])
+        return applied_sea(scenario.sea())
     except (KeyError, ValueError):
         return None
 

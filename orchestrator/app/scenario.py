@@ -27,6 +27,7 @@ from fmus.hull.hydrostatics import check_submergence, hydrostatics
 from fmus.waves.current import profile_code
 from fmus.waves.sea_parameters import make_wave_field
 from orchestrator.app import schema
+from orchestrator.app.schema import ENVIRONMENT_KEYS
 from orchestrator.app.schema import FORCING, TENDON_MODELS, WAVE_EVALUATION  # noqa: F401 - re-exported
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_data", "preset_names", "step_warnings", "ScenarioError",
@@ -126,16 +127,22 @@ class Scenario:
         d["scenario"].pop("description", None)
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=float).encode()).hexdigest()
 
+    def _with_environment(self, section: str, keys) -> dict:
+        """``keys`` of ``[section]``, the physical constants among them from ``[environment]``."""
+        d, env = self.data[section], self.data["environment"]
+        return {k: env[k] if k in ENVIRONMENT_KEYS else d[k] for k in keys}
+
     def hull_parameters(self) -> dict:
-        """The hull FMU's parameters: the scenario's [hull], the added-mass reading as its Integer code."""
-        out = {k: self.data["hull"][k] for k in _HULL_KEYS}
+        """The hull FMU's parameters: the scenario's [hull] and [environment], the added-mass reading as its
+        Integer code."""
+        out = self._with_environment("hull", _HULL_KEYS)
         out["added_mass"] = added_mass_code(out["added_mass"])
         return out
 
     def tendon_parameters(self) -> dict:
         t = self.data["tendon"]
         keys = _SPRING_KEYS if t["model"] == "spring" else _BEAM_KEYS
-        return {**{k: t[k] for k in keys}, "probe_height": t["probe_height"]}
+        return {**self._with_environment("tendon", keys), "probe_height": t["probe_height"]}
 
     def hull_properties(self) -> HullProperties:
         """The hull of this scenario, with ``build.hull_strips`` strips."""
@@ -143,12 +150,16 @@ class Scenario:
 
     def beam_properties(self) -> TendonProperties:
         """The beam tendon of this scenario, with ``build.tendon_nodes`` segments."""
-        t = self.data["tendon"]
-        return TendonProperties.from_mapping({**{k: t[k] for k in _BEAM_KEYS},
+        return TendonProperties.from_mapping({**self._with_environment("tendon", _BEAM_KEYS),
                                               "n_segments": self.data["build"]["tendon_nodes"]})
 
+    def sea(self) -> dict:
+        """The scenario's sea as the waves model reads it: ``[waves]`` and ``[environment]``'s ``g``."""
+        return {**self.data["waves"], "g": self.data["environment"]["g"]}
+
     def waves_parameters(self) -> dict:
-        w = dict(self.data["waves"])
+        """The waves FMU's parameters: :meth:`sea`, calm (Hs 0) in free vibration."""
+        w = self.sea()
         if self.data["run"]["forcing"] == "none":
             w["Hs"] = 0.0
         return w
@@ -160,13 +171,14 @@ def _validate(d: dict, origin: str) -> Scenario:
     try:
         for section, values in d.items():
             schema.check_types(section, values)
-        w, r, t, h = d["waves"], d["run"], d["tendon"], d["hull"]
+        w, r, t, h, env = d["waves"], d["run"], d["tendon"], d["hull"], d["environment"]
         w["current_profile"] = _in("waves", profile_code, w["current_profile"])
+        h, t, w = {**h, **env}, {**t, **env}, {**w, "g": env["g"]}      # as the FMUs get them
         hull = _in("hull", HullProperties.from_mapping, {k: h[k] for k in _HULL_KEYS})
         _in("tendon", TendonProperties.from_mapping, {k: t[k] for k in _BEAM_KEYS})
         _in("tendon", lambda: SpringProperties(**{k: t[k] for k in _SPRING_KEYS}))
         check_range("tendon.probe_height", t["probe_height"], 0.0, t["length"], unit="m")
-        _check_tendon_keys_used(t)
+        _check_tendon_keys_used(d["tendon"])
         # the sea as the FMUs will make it (a spectrum, its peak below omega_max, a current profile)
         _in("waves", make_wave_field, w)
         _check_steps(r, t, h, d["build"]["tendon_nodes"])
@@ -188,7 +200,7 @@ def _validate(d: dict, origin: str) -> Scenario:
     return Scenario(d, origin)
 
 
-TENDON_MODEL_KEYS = {"beam": frozenset(_BEAM_KEYS), "spring": frozenset(_SPRING_KEYS)}
+TENDON_MODEL_KEYS = {"beam": frozenset(_BEAM_KEYS) - set(ENVIRONMENT_KEYS), "spring": frozenset(_SPRING_KEYS)}
 """The [tendon] keys each tendon model reads (its parameter declarations): a key the chosen model does not
 read must keep its default, else the scenario is refused (no key accepted and ignored)."""
 
@@ -296,6 +308,9 @@ def scenario_from_data(raw: dict, origin: str = "scenario") -> Scenario:
         for k, v in values.items():
             if section == "hull" and k in RETIRED_HULL_KEYS:
                 raise ScenarioError(f"{origin}: {RETIRED_HULL_KEYS[k]}")
+            if section in ("hull", "tendon", "waves") and k in ENVIRONMENT_KEYS:
+                raise ScenarioError(f"{origin}: {section}.{k} moved to [environment] {k}, the one value every "
+                                    "model reads (write it there once)")
             if k not in d[section]:
                 raise ScenarioError(f"{origin}: unknown key {section}.{schema.key_text(k)}: allowed "
                                     f"{', '.join(d[section])}")

@@ -1,7 +1,8 @@
 """The scenario's schema: every key of every section, with its type and its finite range, declared once.
 
 The keys of ``[hull]``, ``[tendon]`` and ``[waves]`` are the models' own parameter declarations
-(``fmus/common/parameters.py``: the FMUs check the same ranges); ``[scenario]``, ``[tendon]``'s
+(``fmus/common/parameters.py``: the FMUs check the same ranges), less the physical constants that all
+of them read, which are ``[environment]``'s (``g``, ``water_density``); ``[scenario]``, ``[tendon]``'s
 ``model`` and ``probe_height``, ``[run]`` and ``[build]`` are declared here. From the declarations a
 pydantic model is made per section (strict: a bool is not a number, the string "false" is not a
 bool, a float is not an integer; NaN and infinity are refused; unknown keys are refused), so that a
@@ -25,7 +26,7 @@ from fmus.tendon.properties import MAX_INITIAL_TOP_OFFSET, SpringProperties, Ten
 from fmus.waves.current import CURRENT_PROFILES
 from fmus.waves.sea_parameters import SEA_PARAMETERS
 
-__all__ = ["SECTIONS", "defaults", "check_types", "json_schema", "SchemaError", "FORCING", "WAVE_EVALUATION",
+__all__ = ["SECTIONS", "ENVIRONMENT_KEYS", "defaults", "check_types", "json_schema", "SchemaError", "FORCING", "WAVE_EVALUATION",
            "TENDON_MODELS", "NAME_PATTERN"]
 
 FORCING = ("none", "hull", "all")
@@ -97,11 +98,21 @@ def _merge(*groups) -> tuple[Parameter, ...]:
     return tuple(out)
 
 
+ENVIRONMENT_KEYS = ("g", "water_density")
+"""The physical constants every model reads: one home, ``[environment]``, set into each FMU from there (each
+model's own copy of the key, once ``hull.g`` and ``waves.g``, could contradict the others)."""
+
+
+def _own(params) -> tuple[Parameter, ...]:
+    return tuple(p for p in params if p.name not in ENVIRONMENT_KEYS)
+
+
 SECTIONS: dict[str, tuple[Parameter, ...]] = {
     "scenario": SCENARIO_KEYS,
-    "hull": declared(HullProperties, fmi_only=True),
-    "tendon": _merge(declared(TendonProperties, fmi_only=True), declared(SpringProperties), TENDON_EXTRA_KEYS),
-    "waves": SEA_PARAMETERS,
+    "environment": tuple(p for p in declared(HullProperties, fmi_only=True) if p.name in ENVIRONMENT_KEYS),
+    "hull": _own(declared(HullProperties, fmi_only=True)),
+    "tendon": _own(_merge(declared(TendonProperties, fmi_only=True), declared(SpringProperties), TENDON_EXTRA_KEYS)),
+    "waves": _own(SEA_PARAMETERS),
     "run": RUN_KEYS,
     "build": BUILD_KEYS,
 }
