@@ -220,7 +220,7 @@ def _export_setup(args):
 def _cmd_export_ssp(args) -> int:
     from pathlib import Path
 
-    from orchestrator.export.ssp import export_ssp
+    from orchestrator.app.exports import export_ssp
     sc, fmu_dir = _export_setup(args)
     out = Path(args.out or f"{sc.name}.ssp")
     notes = []
@@ -233,7 +233,7 @@ def _cmd_export_ssp(args) -> int:
 def _cmd_export_osp(args) -> int:
     from pathlib import Path
 
-    from orchestrator.export.ssp import export_osp
+    from orchestrator.app.exports import export_osp
     sc, fmu_dir = _export_setup(args)
     notes = []
     path = export_osp(sc, Path(args.out or f"{sc.name}-osp"), fmu_dir, step=args.dt, log=notes.append,

@@ -142,8 +142,8 @@ def test_the_osp_system_structure_loads_in_libcosim_and_runs_as_the_ssp(fmu_dir,
     log_output_level(CosimLogLevel.ERROR)
     assert main(["export-osp", "light-hull", "--dt", str(H), "--duration", str(T), "--fmu-dir", str(fmu_dir),
                  "--out", str(tmp_path / "osp")]) == 0
-    assert sorted(p.name for p in (tmp_path / "osp").iterdir()) == ["OspSystemStructure.xml", "TlpHull.fmu",
-                                                                    "TlpTendonBeam.fmu", "TlpWaves.fmu"]
+    assert sorted(p.name for p in (tmp_path / "osp").iterdir()) == [".tlp-cosim-manifest.json", "OspSystemStructure.xml",
+                                                                    "TlpHull.fmu", "TlpTendonBeam.fmu", "TlpWaves.fmu"]
     ex = CosimExecution.from_osp_config_file(str(tmp_path / "osp"))
     theirs = _libcosim_hull_surge(ex, ours.size)
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=ROUNDING)
@@ -197,10 +197,10 @@ def test_export_picks_the_pairing_of_smaller_loop_gain_and_writes_it_into_the_ss
 def test_an_export_refuses_fmus_of_another_mesh_than_the_scenarios(fmt, fmu_dir, tmp_path):
     """FMUs of 50 nodes are never exported under a scenario of 10 (the export would carry the FMUs' mesh
     under the scenario's name); nothing is written."""
+    from orchestrator.app import exports
     from orchestrator.app.runner import FmuMismatchError
-    from orchestrator.export.ssp import export_osp
     sc = load_scenario("case1").with_overrides({"build": {"tendon_nodes": 10}})
     out = tmp_path / ("c1.ssp" if fmt == "ssp" else "c1-osp")
     with pytest.raises(FmuMismatchError, match=r"50 nodes but the scenario has build.tendon_nodes = 10"):
-        (export_ssp if fmt == "ssp" else export_osp)(sc, out, fmu_dir, step=0.05)
+        (exports.export_ssp if fmt == "ssp" else exports.export_osp)(sc, out, fmu_dir, step=0.05)
     assert not out.exists()

@@ -252,4 +252,5 @@ def test_two_builds_into_one_folder_at_once_both_succeed(tmp_path):
     check_fmu_files(fmu_paths(out, "beam"))
     assert json.loads((out / "build-info.json").read_text())["fmus"]
     assert sorted(f.name for f in out.iterdir()) == sorted(
-        ["TlpHull.fmu", "TlpTendonBeam.fmu", "TlpTendonSpring.fmu", "TlpWaves.fmu", "build-info.json"])
+        [".tlp-cosim-manifest.json", "TlpHull.fmu", "TlpTendonBeam.fmu", "TlpTendonSpring.fmu", "TlpWaves.fmu",
+         "build-info.json"])

@@ -257,3 +257,51 @@ def test_numpy_numbers_are_taken_as_the_numbers_they_are():
     import orchestrator as tlp
     sc = tlp.scenario("case1", waves={"seed": np.int64(5), "Hs": np.float64(6.0)})
     assert sc["waves"]["seed"] == 5 and type(sc["waves"]["seed"]) is int and sc["waves"]["Hs"] == 6.0
+
+
+def test_build_and_the_exports_never_replace_a_users_file_and_follow_no_planted_name(tmp_path, fmu_dir):
+    """`build --out`, `export-ssp --out` and `export-osp --out` once replaced a user's build-info.json, .ssp
+    file or FMU of the same name without a word; now each replaces only what this tool wrote, and a
+    symlink at one of its names is replaced, never written through."""
+    from orchestrator.app import exports
+    from orchestrator.app.build import build_all
+    sc = load_scenario("case1").with_overrides({"run": {"duration": 1.0}})
+    # build: a user's file at one of the build's names
+    mine = tmp_path / "b"
+    mine.mkdir()
+    (mine / "build-info.json").write_text("mine")
+    with pytest.raises(OutDirError, match=r"build-info.json would be replaced but this tool did not build it"):
+        build_all(mine, log=lambda *_: None)
+    assert (mine / "build-info.json").read_text() == "mine" and not (mine / "TlpHull.fmu").exists()
+    # export-ssp: a user's file at --out is refused; its own export is replaced
+    ssp = tmp_path / "s" / "case1.ssp"
+    ssp.parent.mkdir()
+    ssp.write_text("mine")
+    with pytest.raises(OutDirError, match=r"exists and this tool did not write it"):
+        exports.export_ssp(sc, ssp, fmu_dir, step=0.05)
+    assert ssp.read_text() == "mine"
+    again = tmp_path / "s" / "ours.ssp"
+    exports.export_ssp(sc, again, fmu_dir, step=0.05)
+    exports.export_ssp(sc, again, fmu_dir, step=0.05)
+    import zipfile
+    with zipfile.ZipFile(again) as z:
+        assert {"SystemStructure.ssd", "resources/TlpHull.fmu"} <= set(z.namelist())
+    # export-osp: a user's FMU in the folder is refused; a symlink planted at an FMU's name is replaced
+    osp = tmp_path / "o"
+    osp.mkdir()
+    (osp / "TlpHull.fmu").write_text("mine")
+    with pytest.raises(OutDirError, match=r"holds TlpHull.fmu, which this tool did not write"):
+        exports.export_osp(sc, osp, fmu_dir, step=0.05)
+    assert (osp / "TlpHull.fmu").read_text() == "mine"
+    ours = tmp_path / "o2"
+    exports.export_osp(sc, ours, fmu_dir, step=0.05)
+    target = tmp_path / "target"
+    target.write_text("keep")
+    (ours / "TlpHull.fmu").unlink()
+    (ours / "TlpHull.fmu").symlink_to(target)
+    exports.export_osp(sc, ours, fmu_dir, step=0.05)
+    assert target.read_text() == "keep" and not (ours / "TlpHull.fmu").is_symlink()
+    assert sorted(p.name for p in ours.iterdir()) == [MANIFEST, "OspSystemStructure.xml", "TlpHull.fmu",
+                                                      "TlpTendonBeam.fmu", "TlpWaves.fmu"]
+    with pytest.raises(OutDirError, match=r"the folder of the FMUs it would copy"):
+        exports.export_osp(sc, fmu_dir, fmu_dir, step=0.05)

@@ -261,6 +261,8 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
         raise ValueError(f"--out {out_dir}: inside the FMUs' source package ({FMUS_DIR}), which every build "
                          "copies into its FMUs (each later build would carry the earlier ones); choose a folder "
                          "outside it, for example build/fmus")
+    files = [f"{spec.model_identifier}.fmu" for spec in available_specs()] + ["build-info.json"]
+    _check_build_folder(out, files)
     out.mkdir(parents=True, exist_ok=True)
     digest = source_hash()
     with tempfile.TemporaryDirectory(prefix="tlp_build_") as tmp:
@@ -285,7 +287,33 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
             "fmus": {k: v.name for k, v in built.items()},
             "sha256": {**kept, **{v.name: file_sha256(v) for v in built.values()}}}
     write_json(out / "build-info.json", info, indent=2)
+    from orchestrator.app.ownership import read_manifest, write_manifest
+    earlier = read_manifest(out) or {}
+    write_manifest(out, "build", set(files) | set(earlier.get("files", [])))
     return built
+
+
+def _check_build_folder(out: Path, files) -> None:
+    """Refuse a build folder where a file of the build's names (an FMU, ``build-info.json``) is not one this
+    tool wrote (no build manifest lists it, no build record of ours is beside it): a user's own file
+    there would be replaced. Other files in the folder are left alone."""
+    from orchestrator.app.ownership import legacy_manifest, read_manifest
+    from orchestrator.app.runner import OutDirError
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise OutDirError(f"--out {out}: cannot be written: it is a file")
+    man = read_manifest(out) or legacy_manifest(out, "build-info.json", ("format", "config", "source_sha256"),
+                                                "build", files)
+    if man is not None and man.get("kind") != "build":
+        raise OutDirError(f"--out {out}: holds the results of '{man.get('kind')}', not a build: give another folder "
+                          "(nothing was changed)")
+    owned = set(man["files"]) if man else set()
+    in_way = [n for n in files if (out / n).exists() or (out / n).is_symlink()]
+    in_way = [n for n in in_way if n not in owned]
+    if in_way:
+        raise OutDirError(f"--out {out}: {', '.join(in_way)} would be replaced but this tool did not build it: "
+                          "move it away or give another folder (nothing was changed)")
 
 
 def _build_each(pkg: Path, out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:

@@ -70,13 +70,10 @@ def parameter_values(sc, fmu_dir, step: float, pairing: str | None = None) -> tu
     coupling = JACOBI if pairing is None else JACOBI_PAIRINGS[pairing].name
     # the importer's step is the run's (and the rows our master would write, a multiple of it, are not
     # the export's concern)
-    from orchestrator.app.runner import check_fmus
     # an export of an unstable pairing is the user's to run (the note gives its gain), not ours to refuse
     sc = sc.with_overrides({"run": {"coupling": coupling, "macro_step": step, "output_interval": step,
                                     "allow_unstable_coupling": True}})
-    paths = fmu_paths(fmu_dir, sc["tendon"]["model"])
-    check_fmus(paths, sc)       # a 10-node FMU is never exported under a 50-node scenario's name
-    fmus = FmuSystem(sc, paths, hold=step / 2)
+    fmus = FmuSystem(sc, fmu_paths(fmu_dir, sc["tendon"]["model"]), hold=step / 2)
     try:
         values = {k: dict(getattr(s, "applied", {})) for k, s in fmus.slaves.items()}
         conns = fmus.pairs
