@@ -161,3 +161,8 @@ def test_the_applied_sea_is_recorded_with_its_resolved_values(fmu_dir, tmp_path)
     assert sea["peak_frequency_Hz"] == pytest.approx(1 / tp) and sea["Hs_m"] == 6.0 and sea["seed"] == 1
     ds = r.dataset
     assert ds.attrs["applied_sea_gamma"] == pytest.approx(sea["gamma"]) and ds.attrs["applied_sea_Tp_s"] == sea["Tp_s"]
+    # free vibration applies no sea, whatever waves.Hs says: the record says calm, and why
+    calm = tlp.run("case1", tmp_path / "free", fmu_dir=fmu_dir, figure=False, run={"duration": 1.0, "forcing": "none"})
+    sea = calm.run_json["applied_sea"]
+    assert sea["Hs_m"] == 0.0 and sea["forcing"] == "none" and sea["Tp_s"] is None
+    assert calm.run_json["scenario"]["waves"]["Hs"] == 9.0

@@ -118,7 +118,7 @@ def test_modes_and_monolithic_reference_take_the_current():
     assert z[m.N - 1] > 1.0                 # the current pushes the hull downstream
     res = natural_modes(sc)
     assert res.equilibrium_offset_m == pytest.approx(z[m.N - 1], rel=1e-6)
-    calm = natural_modes(sc.with_overrides({"waves": {"current_profile": 0}}))
+    calm = natural_modes(sc.with_overrides({"waves": {"current_profile": 0, "current_speed": 0.0}}))
     assert res.dominant("surge").frequency_hz != calm.dominant("surge").frequency_hz
 
 
@@ -164,3 +164,21 @@ def test_modes_under_a_current_report_the_currents_equilibrium():
     assert res.equilibrium_tension_N == pytest.approx(T, rel=1e-9)
     still = stable_equilibrium(sc.hull_properties(), 470.0)
     assert abs(res.equilibrium_tension_N / still.tension - 1) > 1e-3
+
+
+@pytest.mark.parametrize("profile,key,value", [("uniform", "current_exponent", 0.3), ("uniform", "current_bottom_speed", 0.2),
+                                               ("linear", "current_exponent", 0.3), ("power", "current_bottom_speed", 0.2),
+                                               ("table", "current_speed", 1.0), ("none", "current_speed", 1.0),
+                                               ("none", "current_table", "0:1 100:0")])
+def test_a_current_key_its_profile_does_not_read_is_refused(profile, key, value):
+    """Each profile reads its own keys (fmus/waves/sea_parameters.py, CURRENT_KEYS_OF): a power-law
+    exponent beside a uniform current was accepted and ignored."""
+    from orchestrator.app.scenario import ScenarioError, scenario_from_data
+    from fmus.waves.current import CURRENT_PROFILES
+    code = CURRENT_PROFILES.index(next(p for p in CURRENT_PROFILES if p.startswith(profile)))
+    waves = {"current_profile": code, key: value}
+    if code == 4 and key != "current_table":
+        waves["current_table"] = "0:1 100:0"
+    with pytest.raises(ScenarioError, match=rf"waves.{key} = .* is not used: allowed its default .* with "
+                                            rf"current_profile = {code}, which does not read it"):
+        scenario_from_data({"waves": waves})

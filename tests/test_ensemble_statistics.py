@@ -132,7 +132,8 @@ def test_the_fallback_for_a_slow_narrow_band_response_gives_an_estimate_that_cov
 def test_a_grid_of_what_the_sea_does_not_take_is_refused():
     """A tabulated sea takes its Hs from its table: a grid of Hs would be the same runs under other names."""
     from orchestrator.campaigns.ensemble import expand
-    sc = load_scenario("case1").with_overrides({"waves": {"spectrum": "table", "spectrum_table": "0.05:10,0.1:20,0.15:5"}})
+    sc = load_scenario("case1").with_overrides({"waves": {"spectrum": "table", "Hs": 0.0,
+                                                          "spectrum_table": "0.05:10,0.1:20,0.15:5"}})
     with pytest.raises(ValueError, match="takes its Hs from its spectrum_table, so every Hs would be the same runs"):
         expand(sc, [1], [6.0, 9.0])
     with pytest.raises(ValueError, match="does not take a peak period"):

@@ -83,6 +83,11 @@ BAD = [
      "run.coupling = 'explicit-hull-motion': its loop gain at run.macro_step = 0.05 s is"),
     (["run", "case1", "--duration", "1", "--coupling", "explicit-jacobi-hull-motion"], "(> 1: the explicit exchange diverges"),
     (["run", "case1", "--duration", "1", "--iterations", "0"], "run.coupling_iterations = 0 is out of range"),
+    # a key the chosen solver does not read: refused, not accepted and ignored
+    (["run", "case1", "--duration", "1", "--solver", "monolithic", "--coupling", "ijcsa"],
+     "run.coupling = 'ijcsa' is not used by the monolithic reference (--solver monolithic)"),
+    (["run", "case1", "--duration", "1", "--solver", "monolithic", "--shape-interval", "0.1"],
+     "run.shape_interval = 0.1 is not used by the monolithic reference"),
 ]
 
 

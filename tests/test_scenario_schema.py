@@ -148,7 +148,7 @@ def test_the_sea_and_the_static_equilibrium_are_checked_before_any_fmu(tmp_path,
         # the tables carry the scalars' bounds, and every pair is two finite numbers
         ("[waves]\ncurrent_profile = 4\ncurrent_table = '0:1 100:25'\n", "speeds in [-10, 10] m/s, as current_speed"),
         ("[waves]\ncurrent_profile = 4\ncurrent_table = '0:nan 100:0'\n", "waves.current_table = '0:nan 100:0' is not finite"),
-        ("[waves]\nspectrum = 'table'\nTp = 0.0\nspectrum_table = '0.05:1 0.1:2:3 0.15:1'\n",
+        ("[waves]\nspectrum = 'table'\nTp = 0.0\nHs = 0.0\nspectrum_table = '0.05:1 0.1:2:3 0.15:1'\n",
          "holds '0.1:2:3': allowed pairs f:S (Hz, m2/Hz) of two finite numbers"),
         ("[waves]\nspectrum = 'jonswap'\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
         ("[waves]\ngamma = 2.0\n", "waves.gamma = 2.0 applies to jonswap only"),

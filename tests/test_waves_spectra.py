@@ -185,7 +185,7 @@ def test_a_regular_wave_has_its_height_and_period_and_a_breaking_one_is_refused(
 def test_a_given_elevation_record_is_reproduced_and_a_table_spectrum_keeps_its_energy():
     from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field
     from fmus.waves.spectra import TabulatedSpectrum
-    v = {p.name: p.default for p in SEA_PARAMETERS}
+    v = {**{p.name: p.default for p in SEA_PARAMETERS}, "Hs": 0.0}     # a record or a table sets its own Hs
     t = np.arange(0.0, 300.0, 0.5)
     rec = 1.5 * np.cos(2 * np.pi * t / 12.5) + 0.7 * np.sin(2 * np.pi * t / 7.5 + 0.3) + 0.2
     series = " ".join(f"{a:.17g}:{b:.17g}" for a, b in zip(t + 10.0, rec))
@@ -205,6 +205,11 @@ def test_a_given_elevation_record_is_reproduced_and_a_table_spectrum_keeps_its_e
         make_wave_field({**v, "spectrum": "jonswap", "spectrum_table": table})
     with pytest.raises(ParameterError, match="uniformly"):
         make_wave_field({**v, "spectrum": "series", "elevation_series": "0:0 1:1 3:0 4:1 5:0 6:1 7:0 8:1"})
+    # an Hs beside a table or a record would be accepted and ignored
+    with pytest.raises(ParameterError, match=r"Hs = 9.0 m is not used: allowed 0 with spectrum = table"):
+        make_wave_field({**v, "Hs": 9.0, "spectrum": "table", "spectrum_table": table})
+    with pytest.raises(ParameterError, match=r"Hs = 9.0 m is not used: allowed 0 with spectrum = series"):
+        make_wave_field({**v, "Hs": 9.0, "spectrum": "series", "elevation_series": series})
 
 
 def test_a_sea_steeper_than_dnvs_limit_is_refused():

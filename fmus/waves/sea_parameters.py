@@ -12,7 +12,7 @@ import numpy as np
 
 from fmus.common.checks import ParameterError
 from fmus.common.parameters import Parameter, declare_on
-from fmus.waves.current import MAX_CURRENT_SPEED, CurrentProfile
+from fmus.waves.current import MAX_CURRENT_SPEED, CurrentProfile, profile_code
 from fmus.waves.spectra import TabulatedSpectrum, parse_pairs
 from fmus.waves.wave_field import WaveField, make_spectrum, regular_wave, wave_from_series
 
@@ -78,6 +78,10 @@ def make_wave_field(values: dict) -> WaveField:
         raise ParameterError("gamma", v["gamma"], f"3.3 (unused) with spectrum = {kind}", problem="applies to jonswap only")
     if kind in ("table", "series") and v["Tp"] != 0.0:
         raise ParameterError("Tp", v["Tp"], f"0 with spectrum = {kind} (the table sets it)", "s", "is not used")
+    if kind in ("table", "series") and v["Hs"] != 0.0:
+        raise ParameterError("Hs", v["Hs"], f"0 with spectrum = {kind} (its {'table' if kind == 'table' else 'record'} "
+                             "sets it: 4 sqrt(m0), recorded as the applied Hs)", "m", "is not used")
+    _check_current_keys(v)
     if kind == "regular":
         if v["Hs"] == 0.0:
             return WaveField(None, **common)
@@ -91,6 +95,23 @@ def make_wave_field(values: dict) -> WaveField:
         spectrum = None if v["Hs"] == 0.0 else make_spectrum(kind, v["Hs"], v["Tp"], v["gamma"], v["g"])
     return WaveField(spectrum, n_components=int(v["n_components"]), omega_max=v["omega_max"],
                      seed=int(v["seed"]), frequency_rule=v["frequency_rule"], **common)
+
+
+CURRENT_KEYS_OF = {0: (), 1: ("current_speed",), 2: ("current_speed", "current_bottom_speed"),
+                   3: ("current_speed", "current_exponent"), 4: ("current_table",)}
+"""The ``current_*`` keys each current profile reads (``current_profile``'s code): another one set away
+from its default would be accepted and ignored."""
+
+
+def _check_current_keys(v: dict) -> None:
+    code = profile_code(v["current_profile"])
+    for p in SEA_PARAMETERS:
+        if (p.name.startswith("current_") and p.name != "current_profile" and p.name not in CURRENT_KEYS_OF[code]
+                and v[p.name] != p.default):
+            users = [c for c, keys in CURRENT_KEYS_OF.items() if p.name in keys]
+            raise ParameterError(p.name, v[p.name], f"its default {p.default!r} with current_profile = {code}, which "
+                                 f"does not read it (current_profile {' or '.join(map(str, users))} does)", p.unit,
+                                 "is not used")
 
 
 def applied_sea(values: dict) -> dict:

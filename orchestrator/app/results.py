@@ -26,10 +26,11 @@ def versions() -> dict:
 
 
 def _applied_sea(scenario) -> dict | None:
-    """The sea as the wave code made it (the resolved Tp and gamma, a table's own Hs; fmus/waves)."""
+    """The sea as the wave code made it for the run (the resolved Tp and gamma, a table's own Hs; calm,
+    Hs 0, in free vibration, whatever ``waves.Hs`` says; fmus/waves), with ``forcing``."""
     from fmus.waves.sea_parameters import applied_sea
     try:
-        return applied_sea(scenario.sea())
+        return {**applied_sea(scenario.waves_parameters()), "forcing": scenario["run"]["forcing"]}
     except (KeyError, ValueError):
         return None
 

@@ -158,12 +158,36 @@ def run_monolithic(sc, out_dir: Path | None, progress: bool = True, dt: float | 
                      {"solver": "monolithic", "face_crossings": faces.record()})
 
 
+MONOLITHIC_IGNORES = {
+    "run": ("coupling", "coupling_iterations", "allow_unstable_coupling", "coupling_rel_tol", "coupling_joint_tol",
+            "coupling_beta", "coupling_max_halvings", "wave_evaluation", "shape_interval"),
+    "hull": ("max_substep", "hht_alpha"),
+    "tendon": ("max_substep", "rayleigh_beta"),
+}
+"""The keys the monolithic reference does not read: the co-simulation's coupling and the FMUs' own
+integrators (it integrates the whole system with one step, run.macro_step, without structural
+damping), and the tendon snapshots, which it does not write."""
+
+
+def check_monolithic_keys(sc) -> None:
+    """Refuse, naming the key, a setting the monolithic reference would accept and ignore."""
+    from orchestrator.app.scenario import DEFAULTS
+    for section, keys in MONOLITHIC_IGNORES.items():
+        for k in keys:
+            if sc[section][k] != DEFAULTS[section][k]:
+                raise ValueError(f"{section}.{k} = {sc[section][k]!r} is not used by the monolithic reference "
+                                 f"(--solver monolithic): leave it at its default {DEFAULTS[section][k]!r}, or run the "
+                                 "co-simulation")
+
+
 def run_scenario(sc, out_dir=None, solver: str = "cosim", fmu_dir=None, progress: bool = True,
                  build_base: Path | None = None, log=print) -> RunResult:
     """Run ``sc`` with ``solver`` ('cosim' or 'monolithic'); write to ``out_dir`` (None: nothing written)."""
     out = Path(out_dir) if out_dir is not None else None
     if solver not in ("cosim", "monolithic"):
         raise ValueError(f"unknown solver {solver!r}: choose 'cosim' or 'monolithic'")
+    if solver == "monolithic":
+        check_monolithic_keys(sc)
     if out is not None:
         prepare_out_dir(out)
     res = run_monolithic(sc, out, progress) if solver == "monolithic" else \
