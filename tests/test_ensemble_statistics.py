@@ -139,3 +139,22 @@ def test_a_grid_of_what_the_sea_does_not_take_is_refused():
     with pytest.raises(ValueError, match="does not take a peak period"):
         expand(load_scenario("case1"), [1], None, [10.0, 12.0])
     assert len(expand(sc, [1, 2])) == 2
+
+
+def test_an_ensemble_with_nothing_to_analyse_is_refused_before_it_runs_and_an_empty_window_gives_no_error(tmp_path):
+    """20 s records with a 20 s ramp once ran, then failed with "error: blocks_mpm_0s"; a window too short
+    for any extreme sample (a cut at 9.9 s of 10 s) gave the same error after the runs."""
+    from orchestrator.campaigns.ensemble import expand, run_ensemble
+    reals = expand(load_scenario("case1").with_overrides({"run": {"duration": 20.0}}), [1])
+    with pytest.raises(ValueError, match=r"ramps in over waves.ramp_time = 20 s, so no part of the records lies past"):
+        run_ensemble(reals, tmp_path / "e", log=lambda *_: None)
+    with pytest.raises(ValueError, match=r"--transient 25.0: must be in \[0, duration = 20\) s"):
+        run_ensemble(reals, tmp_path / "e", transient=25.0, log=lambda *_: None)
+    assert not (tmp_path / "e").exists()
+    # a window of 0.1 s (20 rows at 0.5 s, cut at 9.9 s): no record gives an extreme sample
+    x = np.sin(np.arange(21) * 0.3)
+    row = _row(tmp_path, 0, x, False, {"transient_s": 9.9, "block_s": 230.0, "version": 0})
+    (ens,) = ensemble_statistics([row], 0.1)
+    assert ens["n_failed"] == 0
+    lines = extremes_table([ens], (10800.0,))
+    assert lines and not any("slack" in ln for ln in lines)

@@ -326,7 +326,7 @@ def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.
                             f"{k}_method": lead["method"], f"{k}_flag": lead["flag"]})
             if name == "tension_min":
                 for k in [k for k in est if k.endswith("_flag")]:
-                    v = est[k[: -len("_flag")]]
+                    v = est.get(k[: -len("_flag")], math.nan)     # none where no record gave a sample
                     if math.isfinite(v) and v < 0:
                         est[k] = join_flags(est[k], "slack")
             g.update({f"{name}_{_unit_suffix(k, unit)}": v for k, v in est.items()
@@ -523,10 +523,25 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     if not realisations:
         raise ValueError("no realisations to run")
     base = realisations[0].scenario
+    _check_window(realisations, transient)
     with claimed(out, "ensemble", ENSEMBLE_FILES, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)",
                  log, adopt=_legacy_ensemble, describe=f"ensembles of {base.name}"):
         return _run_ensemble(realisations, out, workers, scheduler, transient, retries, fmu_dir, log, mpm_durations,
                              retry_failed, block)
+
+
+def _check_window(realisations: list[Realisation], transient) -> None:
+    """Refuse, before anything runs, an ensemble whose records leave nothing to analyse: the automatic cut
+    is never before the sea's ramp (``waves.ramp_time``), a given one must lie inside the record."""
+    T = min(float(r.scenario["run"]["duration"]) for r in realisations)
+    if transient == "auto":
+        ramp = max(float(r.scenario["waves"]["ramp_time"]) for r in realisations)
+        if ramp >= T:
+            raise ValueError(f"--duration {T:g} s: the sea ramps in over waves.ramp_time = {ramp:g} s, so no part of "
+                             f"the records lies past the ramp to analyse; give at least {2 * ramp:g} s (twice the "
+                             "ramp), or --transient")
+    elif not 0.0 <= float(transient) < T:
+        raise ValueError(f"--transient {transient}: must be in [0, duration = {T:g}) s")
 
 
 def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
