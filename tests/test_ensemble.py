@@ -193,3 +193,19 @@ def test_grid_parsing_and_bad_input():
         expand(base(), [1, 1])
     from orchestrator.cli import main
     assert main(["ensemble", "case1", "--seeds", "3-1"]) == 2
+
+
+@pytest.mark.parametrize("damage", ["{garbage", "[1, 2]", ""])
+def test_a_damaged_summary_of_a_realisation_is_run_again_with_a_note(damage, fmu_dir, tmp_path):
+    """A realisation's summary.json that is not JSON, or not an object, once stopped every rerun ("error:
+    Expecting property name", or an internal AttributeError): that realisation runs again, said so."""
+    reals = expand(base(), [1])
+    run_ensemble(reals, tmp_path / "ens", workers=1, transient=TRANSIENT, fmu_dir=fmu_dir, log=lambda *_: None)
+    summary = tmp_path / "ens" / "runs" / reals[0].folder / "summary.json"
+    good = json.loads(summary.read_text())
+    summary.write_text(damage)
+    lines = []
+    info = run_ensemble(reals, tmp_path / "ens", workers=1, transient=TRANSIENT, fmu_dir=fmu_dir, log=lines.append)
+    assert info["completed"] == 1
+    assert any("summary.json is missing or damaged: that realisation runs again" in m for m in lines), lines
+    assert json.loads(summary.read_text())["surge_m_std"] == good["surge_m_std"]

@@ -227,8 +227,8 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
     runs = Path(out_root) / "runs"
     final = runs / folder
     done = final / "summary.json"
-    if done.is_file():
-        return {**read_json_row(done.read_text()), "skipped": True}
+    if (row := _read_row(done)) is not None:
+        return {**row, "skipped": True}
     if fmu_dir and not Path(fmu_dir).is_dir():
         if fmu_dir_given:
             raise SetupError(f"--fmu-dir {fmu_dir}: not a folder on worker {socket.gethostname()}")
@@ -252,7 +252,7 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
         os.rename(tmp, final)       # atomic: the folder appears complete or not at all
     except OSError:                 # another worker finished the same realisation first
         shutil.rmtree(tmp, ignore_errors=True)
-        return {**read_json_row(done.read_text()), "skipped": True}
+        return {**(_read_row(done) or row), "skipped": True}
     return row
 
 
@@ -383,12 +383,18 @@ def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
     return new
 
 
-def _done(out: Path, r: Realisation) -> dict | None:
-    p = out / "runs" / r.folder / "summary.json"
-    if not p.is_file():
+def _read_row(p: Path) -> dict | None:
+    """The summary row in ``p``, or None where it is missing or damaged (not JSON, not an object)."""
+    try:
+        row = read_json_row(p.read_text())
+    except (OSError, ValueError):
         return None
-    row = read_json_row(p.read_text())
-    return row if row.get("scenario_sha256") == r.scenario.identity() else None
+    return row if isinstance(row, dict) else None
+
+
+def _done(out: Path, r: Realisation) -> dict | None:
+    row = _read_row(out / "runs" / r.folder / "summary.json")
+    return row if row is not None and row.get("scenario_sha256") == r.scenario.identity() else None
 
 
 ANALYSIS_VERSION = 5
@@ -583,6 +589,11 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
     todo, skipped, retried, resummarised = [], 0, 0, 0
     for r in realisations:
         row = _done(out, r)
+        folder = out / "runs" / r.folder
+        if row is None and folder.is_dir():
+            # its name holds its scenario's hash: a folder without a readable summary is a damaged one
+            log(f"ensemble: note: {folder / 'summary.json'} is missing or damaged: that realisation runs again")
+            shutil.rmtree(folder, ignore_errors=True)
         if row is None or (retry_failed and row.get("status") == "failed"):
             if row is not None:
                 shutil.rmtree(out / "runs" / r.folder, ignore_errors=True)
