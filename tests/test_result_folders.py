@@ -305,3 +305,28 @@ def test_build_and_the_exports_never_replace_a_users_file_and_follow_no_planted_
                                                       "TlpTendonBeam.fmu", "TlpWaves.fmu"]
     with pytest.raises(OutDirError, match=r"the folder of the FMUs it would copy"):
         exports.export_osp(sc, fmu_dir, fmu_dir, step=0.05)
+
+
+def test_plot_never_draws_over_a_figure_this_tool_did_not_write(tmp_path, fmu_dir):
+    """`tlp-cosim plot FOLDER` on a copy of a run's files once replaced a user's own summary.png there.
+    It draws into a folder a run owns (under its lock, listing the figure in its manifest), or into a
+    copy without one of its figures, and names a figure it did not write."""
+    import shutil
+
+    import orchestrator as tlp
+    run = tmp_path / "run"
+    tlp.run("case1", run, fmu_dir=fmu_dir, figure=False, run={"duration": 1.0})
+    assert "summary.png" not in read_manifest(run)["files"]
+    assert tlp.open_results(run).plot() == run / "summary.png"
+    assert "summary.png" in read_manifest(run)["files"]            # a later --overwrite may replace it
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for name in ("run.json", "timeseries.csv"):
+        shutil.copy(run / name, copy / name)
+    (copy / "summary.png").write_text("mine")
+    with pytest.raises(OutDirError, match=r"copy/summary.png: exists and this tool did not write it"):
+        tlp.open_results(copy).plot()
+    assert (copy / "summary.png").read_text() == "mine"
+    assert tlp.open_results(copy).plot(tmp_path / "elsewhere.png").is_file()      # a file given is the user's say
+    (copy / "summary.png").unlink()
+    assert tlp.open_results(copy).plot() == copy / "summary.png"

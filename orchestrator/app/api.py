@@ -196,6 +196,8 @@ class Results:
         summary's path."""
         from orchestrator.app.run_figure import plot_summary
         sc = self.scenario
+        if path is None:
+            return self._plot_into_folder()
         try:
             from orchestrator.reference.modes import natural_modes
             slowest = 1.0 / natural_modes(sc, 1).modes[0].frequency_hz
@@ -212,6 +214,31 @@ class Results:
         if "tendon_effective_tension_min_N" in ds and ds.sizes.get("shape_time_s", 0) >= 2:
             from orchestrator.app.run_figure import plot_tendon_loads
             plot_tendon_loads(ds, Path(out).with_name("tendon_loads" + Path(out).suffix), title)
+        return out
+
+    def _plot_into_folder(self) -> Path:
+        """:meth:`plot` to the folder's own ``summary.png``: under the folder's lock where a command owns it
+        (a run may be publishing), never over a figure of that name the tool did not write, and listed in
+        its manifest."""
+        from orchestrator.app.ownership import FolderLock, add_to_manifest, read_manifest
+        from orchestrator.app.runner import OutDirError
+        names = ("summary.png", "tendon_loads.png")
+        man = read_manifest(self.folder)
+        if man is None:     # a run's private folder before it is published, or a user's copy
+            foreign = [n for n in names if (self.folder / n).exists() or (self.folder / n).is_symlink()]
+            if foreign:
+                raise OutDirError(f"{self.folder / foreign[0]}: exists and this tool did not write it: give the "
+                                  "figure another file (--out, plot(path)) or move it away (nothing was changed)")
+            return self.plot(self.folder / "summary.png")
+        with FolderLock(self.folder, f"tlp-cosim plot {self.folder}"):
+            man = read_manifest(self.folder) or man
+            foreign = [n for n in names if n not in man["files"] and ((self.folder / n).exists()
+                                                                      or (self.folder / n).is_symlink())]
+            if foreign:
+                raise OutDirError(f"{self.folder / foreign[0]}: exists and this tool did not write it: give the "
+                                  "figure another file (--out, plot(path)) or move it away (nothing was changed)")
+            out = self.plot(self.folder / "summary.png")
+            add_to_manifest(self.folder, [n for n in names if (self.folder / n).exists()])
         return out
 
 

@@ -24,7 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
-__all__ = ["MANIFEST", "FolderBusyError", "FolderLock", "read_manifest", "write_manifest", "check_owned",
+__all__ = ["MANIFEST", "FolderBusyError", "FolderLock", "read_manifest", "write_manifest", "add_to_manifest",
+           "check_owned",
            "legacy_manifest", "claimed",
            "publish", "private_folder", "remove_stale_partials", "deferred_interrupt"]
 
@@ -175,6 +176,16 @@ def write_manifest(folder, kind: str, files, identity: str = "", **extra) -> Non
     data = {"tool": "tlp-cosim", "kind": kind, "identity": identity, "files": sorted(set(files)),
             "written": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **extra}
     write_text(Path(folder) / MANIFEST, json.dumps(data, indent=1))
+
+
+def add_to_manifest(folder, names) -> None:
+    """List ``names`` among the files of ``folder``'s manifest (a figure drawn later by ``plot``), keeping
+    the rest of it; nothing for a folder without one."""
+    from orchestrator.app.atomic import write_text
+    man = read_manifest(folder)
+    if man is not None and not set(names) <= set(man["files"]):
+        man["files"] = sorted(set(man["files"]) | set(names))
+        write_text(Path(folder) / MANIFEST, json.dumps(man, indent=1))
 
 
 def _entries(folder: Path) -> list[str]:
