@@ -139,6 +139,16 @@ def test_a_grid_of_what_the_sea_does_not_take_is_refused():
     with pytest.raises(ValueError, match="does not take a peak period"):
         expand(load_scenario("case1"), [1], None, [10.0, 12.0])
     assert len(expand(sc, [1, 2])) == 2
+    # no random phases (a regular wave), or no sea at all (free vibration): every seed is the same run
+    regular = load_scenario("case1").with_overrides({"waves": {"spectrum": "regular", "Hs": 6.0, "Tp": 12.0}})
+    with pytest.raises(ValueError, match="waves.spectrum = regular has no random phases, so every seed"):
+        expand(regular, [1, 2])
+    free = load_scenario("case1").with_overrides({"run": {"forcing": "none"}})
+    with pytest.raises(ValueError, match="run.forcing = none applies no sea, so every seed"):
+        expand(free, [1, 2])
+    with pytest.raises(ValueError, match="every sea state would be the same run"):
+        expand(free, [1], [6.0, 9.0])
+    assert len(expand(regular, [1])) == len(expand(free, [1])) == 1
 
 
 def test_an_ensemble_with_nothing_to_analyse_is_refused_before_it_runs_and_an_empty_window_gives_no_error(tmp_path):

@@ -122,6 +122,10 @@ def test_step_settings_that_cannot_be_honoured_are_refused():
              ({"tendon": {"max_substep": 1e-6}, "run": {"duration": 1e6}}, "tendon.max_substep = 1e-06 s costs too much"),
              ({"waves": {"n_components": 10**9}}, "waves.n_components = 1000000000 is out of range"),
              ({"run": {"duration": math.inf}}, "run.duration = inf s is not finite"),
+             # the tendon's displaced kinematics where no wave loads the tendon: accepted and ignored before
+             ({"run": {"displaced_kinematics": True}, "tendon": {"model": "spring"}},
+              "run.displaced_kinematics = True is not used"),
+             ({"run": {"displaced_kinematics": True, "forcing": "hull"}}, "run.displaced_kinematics = True is not used"),
              ({"run": {"initial_offset": math.nan}}, "run.initial_offset = nan m is not finite")]
     for raw, msg in cases:
         with pytest.raises(ScenarioError) as exc:

@@ -205,7 +205,15 @@ def test_a_given_elevation_record_is_reproduced_and_a_table_spectrum_keeps_its_e
         make_wave_field({**v, "spectrum": "jonswap", "spectrum_table": table})
     with pytest.raises(ParameterError, match="uniformly"):
         make_wave_field({**v, "spectrum": "series", "elevation_series": "0:0 1:1 3:0 4:1 5:0 6:1 7:0 8:1"})
-    # an Hs beside a table or a record would be accepted and ignored
+    # a seed or a component count beside a sea without random phases, an Hs beside a table or a record:
+    # each would be accepted and ignored
+    for kind, extra in (("regular", {"Tp": 10.0, "Hs": 2.0}), ("series", {"elevation_series": series})):
+        for key, value in (("seed", 5), ("n_components", 50), ("frequency_rule", "upper")):
+            with pytest.raises(ParameterError, match=rf"{key} = .* is not used: allowed its default .* with spectrum = "
+                                                     rf"{kind}, which does not read it"):
+                make_wave_field({**v, "spectrum": kind, **extra, key: value})
+    with pytest.raises(ParameterError, match=r"omega_max = 3.0 rad/s is not used: .* with spectrum = regular"):
+        make_wave_field({**v, "spectrum": "regular", "Tp": 10.0, "Hs": 2.0, "omega_max": 3.0})
     with pytest.raises(ParameterError, match=r"Hs = 9.0 m is not used: allowed 0 with spectrum = table"):
         make_wave_field({**v, "Hs": 9.0, "spectrum": "table", "spectrum_table": table})
     with pytest.raises(ParameterError, match=r"Hs = 9.0 m is not used: allowed 0 with spectrum = series"):

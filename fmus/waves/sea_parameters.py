@@ -82,6 +82,7 @@ def make_wave_field(values: dict) -> WaveField:
         raise ParameterError("Hs", v["Hs"], f"0 with spectrum = {kind} (its {'table' if kind == 'table' else 'record'} "
                              "sets it: 4 sqrt(m0), recorded as the applied Hs)", "m", "is not used")
     _check_current_keys(v)
+    _check_spectrum_keys(v)
     if kind == "regular":
         if v["Hs"] == 0.0:
             return WaveField(None, **common)
@@ -112,6 +113,30 @@ def _check_current_keys(v: dict) -> None:
             raise ParameterError(p.name, v[p.name], f"its default {p.default!r} with current_profile = {code}, which "
                                  f"does not read it (current_profile {' or '.join(map(str, users))} does)", p.unit,
                                  "is not used")
+
+
+SPECTRUM_READS = {
+    "pierson-moskowitz": ("Hs", "n_components", "omega_max", "seed", "frequency_rule"),
+    "jonswap": ("Hs", "Tp", "gamma", "n_components", "omega_max", "seed", "frequency_rule"),
+    "regular": ("Hs", "Tp"),
+    "table": ("spectrum_table", "n_components", "omega_max", "seed", "frequency_rule"),
+    "series": ("elevation_series", "omega_max"),
+}
+"""The keys of the sea state each ``spectrum`` reads: a regular wave or a given record has no random
+phases (no seed, no components), so a seed beside one would be accepted and ignored (an ensemble
+of seeds the same run under other names)."""
+_PHASE_KEYS = ("n_components", "omega_max", "seed", "frequency_rule")
+"""Checked here; Hs, Tp, gamma and the tables have checks of their own above (their unused value is 0 or
+3.3 or empty, not their default)."""
+
+
+def _check_spectrum_keys(v: dict) -> None:
+    kind = v["spectrum"]
+    for p in SEA_PARAMETERS:
+        if p.name in _PHASE_KEYS and p.name not in SPECTRUM_READS[kind] and v[p.name] != p.default:
+            users = [k for k, keys in SPECTRUM_READS.items() if p.name in keys]
+            raise ParameterError(p.name, v[p.name], f"its default {p.default!r} with spectrum = {kind}, which does not "
+                                 f"read it (spectrum {' or '.join(users)} does)", p.unit, "is not used")
 
 
 def applied_sea(values: dict) -> dict:

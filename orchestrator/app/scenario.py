@@ -188,6 +188,10 @@ def _validate(d: dict, origin: str) -> Scenario:
         if t["length"] >= h["water_depth"]:
             raise ParameterError("tendon.length", t["length"],
                                  f"< hull.water_depth = {h['water_depth']} m (the hinge is under water)", "m")
+        if r["displaced_kinematics"] and (t["model"] != "beam" or r["forcing"] != "all"):
+            raise ParameterError("run.displaced_kinematics", True, "false unless the beam tendon takes the waves "
+                                 f"(tendon.model = 'beam', run.forcing = 'all'; here {t['model']!r}, {r['forcing']!r})",
+                                 problem="is not used")
         if abs(r["initial_offset"]) > 0.2 * t["length"]:
             raise ParameterError("run.initial_offset", r["initial_offset"],
                                  f"|offset| <= 0.2 tendon.length = {0.2 * t['length']:g} m (a small-angle start)",

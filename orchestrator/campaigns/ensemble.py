@@ -142,6 +142,14 @@ def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
     if tp_list and kind in ("pierson-moskowitz", "table", "series"):
         raise ValueError(f"--tp {','.join(f'{t:g}' for t in tp_list)}: waves.spectrum = {kind} does not take a peak "
                          f"period (use spectrum = jonswap)")
+    from fmus.waves.sea_parameters import SPECTRUM_READS
+    free = base["run"]["forcing"] == "none"
+    if len(seeds) > 1 and (free or "seed" not in SPECTRUM_READS[kind]):
+        why = ("run.forcing = none applies no sea" if free else
+               f"waves.spectrum = {kind} has no random phases")
+        raise ValueError(f"--seeds: {why}, so every seed would be the same run (give one seed)")
+    if free and (hs_list and len(hs_list) > 1 or tp_list and len(tp_list) > 1):
+        raise ValueError("--hs/--tp: run.forcing = none applies no sea, so every sea state would be the same run")
     hs_list = hs_list or [base["waves"]["Hs"]]
     tp_list = tp_list or [base["waves"]["Tp"]]
     n = len(hs_list) * len(tp_list) * len(seeds)
