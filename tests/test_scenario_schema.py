@@ -126,6 +126,7 @@ def test_step_settings_that_cannot_be_honoured_are_refused():
              ({"run": {"displaced_kinematics": True}, "tendon": {"model": "spring"}},
               "run.displaced_kinematics = True is not used"),
              ({"run": {"displaced_kinematics": True, "forcing": "hull"}}, "run.displaced_kinematics = True is not used"),
+             ({"hull": {"inner_diameter": 20.0}}, "hull.inner_diameter = 20.0 m is not used"),
              ({"run": {"initial_offset": math.nan}}, "run.initial_offset = nan m is not finite")]
     for raw, msg in cases:
         with pytest.raises(ScenarioError) as exc:

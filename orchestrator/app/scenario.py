@@ -188,6 +188,12 @@ def _validate(d: dict, origin: str) -> Scenario:
         if t["length"] >= h["water_depth"]:
             raise ParameterError("tendon.length", t["length"],
                                  f"< hull.water_depth = {h['water_depth']} m (the hinge is under water)", "m")
+        if d["hull"]["inner_diameter"] != DEFAULTS["hull"]["inner_diameter"]:
+            # the paper's datum, kept in the FMU's description; the hull is a rigid body of given mass,
+            # inertia and outer shape, so a change here would be accepted and ignored
+            raise ParameterError("hull.inner_diameter", d["hull"]["inner_diameter"], f"its default "
+                                 f"{DEFAULTS['hull']['inner_diameter']:g} m: the dynamics do not use it (the hull's "
+                                 "mass, inertia_cm and outer_diameter set them)", "m", problem="is not used")
         if r["displaced_kinematics"] and (t["model"] != "beam" or r["forcing"] != "all"):
             raise ParameterError("run.displaced_kinematics", True, "false unless the beam tendon takes the waves "
                                  f"(tendon.model = 'beam', run.forcing = 'all'; here {t['model']!r}, {r['forcing']!r})",
