@@ -17,3 +17,8 @@ def __getattr__(name):
         from orchestrator.app import api
         return getattr(api, name)
     raise AttributeError(f"module 'orchestrator' has no attribute {name!r}")
+
+
+def __dir__():
+    # what a notebook's completion offers: the API, though it is loaded only on first use
+    return sorted({*globals(), *_API})

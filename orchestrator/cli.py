@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -192,9 +193,16 @@ def _cmd_ensemble(args) -> int:
         raise ValueError(f"--mpm-durations {args.mpm_durations}: each must be in (0, 1e7] s")
     reals = expand(base, seeds, hs, tp)
     out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
-    info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
-                        fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
-                        retry_failed=not args.keep_failed, block=block, mpm_durations=tuple(durations))
+    try:
+        info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
+                            fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
+                            retry_failed=not args.keep_failed, block=block, mpm_durations=tuple(durations))
+    except KeyboardInterrupt:
+        done = sum(1 for r in reals if (out / "runs" / r.folder / "summary.json").is_file())
+        print(f"tlp-cosim ensemble: interrupted: {done} of {len(reals)} realisations finished and are kept in "
+              f"{out / 'runs'}; the same command runs the other {len(reals) - done} and writes the summary",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(f"ensemble: {info['completed']} completed, {info['failed']} failed, {info['lost']} lost, "
           f"{info['skipped']} already done; {info['wall_time_s']:.0f} s wall; summary in {info['summary']}")
     return 0 if info["lost"] == 0 else EXIT_FAILED_RUN
@@ -305,8 +313,11 @@ def make_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=_cmd_build)
 
     r = sub.add_parser("run", help="run a scenario (a preset or a TOML file)",
-                       description="Run a scenario and write timeseries.csv and run.json to a result folder. "
-                                   "Options left out take the scenario's values.")
+                       description="Run a scenario and write its result folder: timeseries.csv, run.json, "
+                                   "results.nc (netCDF of it all), summary.png, and with the options elevation.csv, "
+                                   "tendon_shape.csv and tendon_loads.png (docs/results.md). Options left out take "
+                                   "the scenario's values. A list that starts with a minus may be given as it is "
+                                   "(--elevation-at -100,0,100).")
     r.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
     r.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
     r.add_argument("--forcing", choices=FORCING,
@@ -446,6 +457,21 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(text.split()) or type(exc).__name__
 
 
+_NUMBER_LIST = re.compile(r"^-\d*\.?\d+(?:[eE][-+]?\d+)?(?:,-?\d*\.?\d+(?:[eE][-+]?\d+)?)+$")
+
+
+def _glue_number_lists(argv: list[str]) -> list[str]:
+    """``--elevation-at -100,0,100`` as ``--elevation-at=-100,0,100``: argparse takes a value that starts
+    with a minus and is not a plain number for an option, and stops with "expected one argument"."""
+    out = []
+    for a in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and _NUMBER_LIST.match(a):
+            out[-1] = f"{out[-1]}={a}"
+        else:
+            out.append(a)
+    return out
+
+
 def main(argv=None) -> int:
     """Run one command; every expected error is one line on stderr and exit 2 (bad input, a fault of
     the setup), a run that stops inside the model exit 1, an interrupted one exit 130. Anything else
@@ -453,7 +479,7 @@ def main(argv=None) -> int:
     import zipfile
 
     parser = make_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_glue_number_lists(sys.argv[1:] if argv is None else list(argv)))
     if not getattr(args, "func", None):
         parser.print_help()
         return 0

@@ -166,3 +166,9 @@ def test_the_applied_sea_is_recorded_with_its_resolved_values(fmu_dir, tmp_path)
     sea = calm.run_json["applied_sea"]
     assert sea["Hs_m"] == 0.0 and sea["forcing"] == "none" and sea["Tp_s"] is None
     assert calm.run_json["scenario"]["waves"]["Hs"] == 9.0
+
+
+def test_the_lazy_api_is_listed_for_completion():
+    """dir(orchestrator) hid the API (lazy loading without __dir__): a notebook did not offer run."""
+    import orchestrator
+    assert {"run", "run_many", "scenario", "open_results", "Results"} <= set(dir(orchestrator))

@@ -2,6 +2,7 @@
 across workers, failure isolation, a killed worker, an interrupted ensemble and its rerun."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -145,6 +146,19 @@ def test_an_interrupted_ensemble_keeps_what_it_finished_and_the_rerun_completes_
         assert (out / "runs" / tag / "timeseries.csv").read_bytes() == data
     assert len(_finished(out)) == 4
     assert not list((out / "runs").glob(".*.partial-*"))
+
+
+def test_a_ctrl_c_says_what_finished_and_that_the_same_command_resumes(fmu_dir, tmp_path):
+    """A Ctrl-C'd ensemble said only "interrupted"."""
+    out = tmp_path / "ens"
+    proc = _start(out, "1-4", 1, fmu_dir)
+    _wait_for_done(out, 1, proc)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, stderr = proc.communicate(timeout=180)
+    assert proc.returncode == 130, stderr
+    done = len(_finished(out))
+    assert re.search(rf"interrupted: {done} of 4 realisations finished and are kept in \S+; the same command runs "
+                     rf"the other {4 - done} and writes the summary", stderr), stderr[-1500:]
 
 
 def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():
