@@ -259,3 +259,16 @@ def test_two_builds_into_one_folder_at_once_both_succeed(tmp_path):
     assert sorted(f.name for f in out.iterdir()) == sorted(
         [".tlp-cosim-manifest.json", "TlpHull.fmu", "TlpTendonBeam.fmu", "TlpTendonSpring.fmu", "TlpWaves.fmu",
          "build-info.json"])
+
+
+def test_a_number_list_that_starts_with_a_minus_is_a_value(tmp_path, fmu_dir):
+    """The README's `--elevation-at -100,0,100` exited 2 ("expected one argument"): argparse took the list
+    for an option."""
+    from orchestrator.cli import _glue_number_lists, main
+    assert _glue_number_lists(["run", "case1", "--elevation-at", "-100,0,1e2"]) == ["run", "case1",
+                                                                                 "--elevation-at=-100,0,1e2"]
+    assert _glue_number_lists(["run", "--offset", "-5", "--quiet"]) == ["run", "--offset", "-5", "--quiet"]
+    assert main(["run", "case1", "--duration", "0.5", "--elevation-at", "-100,0,100", "--fmu-dir", str(fmu_dir),
+                 "--out", str(tmp_path / "r"), "--quiet", "--no-figure"]) == 0
+    head = (tmp_path / "r" / "elevation.csv").read_text().splitlines()[0]
+    assert head == "time_s,eta_y-100m_m,eta_y0m_m,eta_y100m_m"
