@@ -166,6 +166,11 @@ def test_the_applied_sea_is_recorded_with_its_resolved_values(fmu_dir, tmp_path)
     sea = calm.run_json["applied_sea"]
     assert sea["Hs_m"] == 0.0 and sea["forcing"] == "none" and sea["Tp_s"] is None
     assert calm.run_json["scenario"]["waves"]["Hs"] == 9.0
+    # the paper's section: the stress warning before the run, in run.json and in the results; the
+    # fatigue life of the run's tension with its S-N curve
+    assert any("a real steel section would yield" in w for w in calm.run_json["physical_limits"])
+    assert any("a real steel section would yield" in w for w in calm.warnings)
+    assert calm.run_json["fatigue"]["sn_curve"].startswith("DNV-RP-C203 D")
 
 
 def test_the_lazy_api_is_listed_for_completion():

@@ -103,3 +103,27 @@ def test_axial_and_bending_in_phase_damage_the_fibre_they_stretch_together():
     assert d["per_fibre"][0]["damage"] == pytest.approx(500 / N(plus), rel=1e-9)
     assert d["per_fibre"][1]["damage"] == pytest.approx(500 / N(minus), rel=1e-9)
     assert d["worst_side"] == 1.0 and d["damage"] == d["per_fibre"][0]["damage"]
+
+
+def test_the_papers_section_is_warned_about_and_a_section_that_holds_is_not():
+    """The paper's tendon carries 53 MN on 0.0194 m2 of steel, a mean axial stress of 2.75 GPa, 7.7 times
+    S355's yield: a warning before the run and in run.json (docs/tendon.md). A section of 1.2 m by
+    1.0 m carries 154 MPa: no warning. The stress is the static top tension over the steel area."""
+    import math
+
+    from orchestrator.app.limits import mean_axial_stress, physical_limit_warnings, static_top_tension
+    from orchestrator.app.scenario import load_scenario
+    for preset in ("case1", "case2"):
+        sc = load_scenario(preset)
+        (w,) = physical_limit_warnings(sc)
+        assert "times tendon.yield_stress = 355 MPa: a real steel section would yield" in w
+        assert mean_axial_stress(sc) == pytest.approx(static_top_tension(sc) / sc.beam_properties().steel_area)
+    sc = load_scenario("case1")
+    hull = sc.hull_properties()
+    assert static_top_tension(sc) == pytest.approx(hull.water_density * hull.g * hull.volume_factor * math.pi * 15.0 ** 2
+                                                   * 30.0 - hull.mass * hull.g, rel=1e-3)
+    thick = sc.with_overrides({"tendon": {"outer_diameter": 1.2, "inner_diameter": 1.0}})
+    assert mean_axial_stress(thick) == pytest.approx(static_top_tension(thick) / (math.pi / 4 * (1.44 - 1.0)))
+    assert mean_axial_stress(thick) < 355e6 and physical_limit_warnings(thick) == []
+    assert physical_limit_warnings(sc.with_overrides({"tendon": {"yield_stress": 3e9}})) == []
+    assert physical_limit_warnings(sc.with_overrides({"tendon": {"model": "spring"}})) == []

@@ -262,6 +262,10 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
     say = log or (lambda *_: None)
     sc = scenario(source, **sections)
     out = Path(out) if out is not None else default_out_dir(sc, solver)
+    from orchestrator.app.limits import physical_limit_warnings
+    limits = physical_limit_warnings(sc)
+    for w in limits:            # before the run, since it may be long; in run.json and the results too
+        say(f"warning: {w}")
     with FolderLock(out, f"tlp-cosim run {sc.name} (solver {solver})") as lock:
         for note in lock.notes:
             say(f"note: {note}")
@@ -288,6 +292,13 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
             shutil.rmtree(tmp, ignore_errors=True)
     res.out_dir = out
     results = Results(out, res)
+    results.warnings.extend(limits)
+    life = (results.run_json.get("fatigue") or {}).get("life_years")
+    if life is not None and life < DESIGN_LIFE_YEARS:
+        f = results.run_json["fatigue"]
+        results.warnings.append(f"fatigue: a damage of {f['damage_per_year']:.4g} per year in this sea state, a life of "
+                                f"{_duration_text(life)} ({f['sn_curve']}; {f['stress']}), below a design life of "
+                                f"{DESIGN_LIFE_YEARS:g} years")
     if (out / "timeseries.csv").is_file():
         results.warnings.extend(slack_warnings(results.timeseries))
         results.warnings.extend(pitch_warnings(results.timeseries))
@@ -295,8 +306,21 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
     if res.status == "failed" and "tendon slack" in res.message:
         results.warnings.append(slack_explanation(sc))
     for w in results.warnings:
-        say(f"warning: {w}")
+        if w not in limits:
+            say(f"warning: {w}")
     return results
+
+
+DESIGN_LIFE_YEARS = 20.0
+"""A run whose fatigue life in its sea state is shorter is warned about (TLP tendons are designed for 20-30
+years, with a safety factor of 10 on the damage: DNV-OS-C105)."""
+
+
+def _duration_text(years: float) -> str:
+    if years >= 1.0:
+        return f"{years:.3g} years"
+    hours = years * 365.25 * 24
+    return f"{hours / 24:.3g} days" if hours >= 48 else f"{hours:.3g} hours"
 
 
 def _post_process(results: Results, points, figure: bool) -> None:

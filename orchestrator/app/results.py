@@ -35,12 +35,27 @@ def _applied_sea(scenario) -> dict | None:
         return None
 
 
+def _limits(scenario, folder: Path) -> dict:
+    """``physical_limits`` (the warnings of orchestrator/app/limits.py) and ``fatigue`` (the damage rate, the
+    life and the S-N curve of the run's top tension), for run.json."""
+    from orchestrator.app.limits import fatigue_life, physical_limit_warnings
+    out = {"physical_limits": physical_limit_warnings(scenario), "fatigue": None}
+    ts = folder / "timeseries.csv"
+    if ts.is_file():
+        try:
+            d = np.genfromtxt(ts, delimiter=",", names=True)
+            out["fatigue"] = fatigue_life(scenario, np.atleast_1d(d["time_s"]), np.atleast_1d(d["top_tension_N"]))
+        except (ValueError, KeyError, IndexError):
+            pass
+    return out
+
+
 def write_run_json(path: Path, scenario, result) -> None:
     """``run.json`` for ``result`` (a :class:`~orchestrator.engine.run_loop.RunResult`) of ``scenario``."""
     doc = {"status": result.status, "message": result.message, "end_time_s": result.end_time,
            "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
            "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
-           "applied_sea": _applied_sea(scenario), **result.extra}
+           "applied_sea": _applied_sea(scenario), **_limits(scenario, Path(path).parent), **result.extra}
     # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
     write_json(path, doc, indent=2)
