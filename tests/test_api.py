@@ -33,7 +33,7 @@ def test_a_run_gives_its_series_as_a_dataframe_and_a_dataset_with_units(sea):
     # the scenario travels in the file: it reads back to the same resolved scenario
     again = tlp.scenario(toml_io.loads(ds.attrs["scenario_toml"]))
     assert again.identity() == sea.scenario.identity() == ds.attrs["scenario_sha256"]
-    assert ds.attrs["scenario.hull.mass"] == 453.0
+    assert ds.attrs["scenario_hull_mass"] == 453.0
     assert (sea.folder / "summary.png").stat().st_size > 10000
 
 

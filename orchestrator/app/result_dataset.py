@@ -11,7 +11,10 @@ What it holds:
 * with ``run.shape_interval``, the tendon's node positions on (``shape_time_s``, ``node``):
   ``tendon_height_m`` and ``tendon_lateral_m``;
 * the resolved scenario in the attributes: whole, as TOML (``scenario_toml``), and key by key
-  (``scenario.hull.length`` ...), with the status, the message and the scenario's SHA-256.
+  (``scenario_hull_length`` ...: CF attribute names are letters, digits and underscores), with the
+  status, the message and the scenario's SHA-256;
+* CF-1.8 (``Conventions``, ``title``, ``source``, ``history``; no fill value on a coordinate), checked
+  with the IOOS compliance-checker in the tests.
 
 netCDF 3 (scipy's writer, no HDF5 library needed): every reader opens it.
 """
@@ -82,7 +85,7 @@ def _flat(prefix: str, data: dict) -> dict:
     out = {}
     for section, values in data.items():
         for k, v in values.items():
-            out[f"{prefix}.{section}.{k}"] = int(v) if isinstance(v, bool) else v
+            out[f"{prefix}_{section}_{k}"] = int(v) if isinstance(v, bool) else v
     return out
 
 
@@ -122,8 +125,13 @@ def build_dataset(folder: Path):
         ds.coords["point_y_m"] = ("point", np.array(ys), {"units": "m", "long_name": "position along the waves"})
         ds["eta_at_points_m"] = (("time_s", "point"), e.to_numpy(float),
                                  {"units": "m", "long_name": "surface elevation at the named points"})
-    ds.attrs.update({"title": f"tlp-cosim run {sc.get('scenario', {}).get('name', folder.name)}",
+    import time
+    own = (run.get("versions") or {}).get("tlp-cosim", "unknown")
+    ds.attrs.update({"Conventions": "CF-1.8",
+                     "title": f"tlp-cosim run {sc.get('scenario', {}).get('name', folder.name)}",
                      "source": "tlp-cosim (co-simulation of a tension leg platform from FMI 2.0 components)",
+                     "history": f"{time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())} tlp-cosim {own}: written from "
+                                f"{folder.name}/timeseries.csv and run.json",
                      "status": run.get("status", "unknown"), "message": run.get("message", ""),
                      "end_time_s": float(run.get("end_time_s", np.nan)),
                      "scenario_sha256": run.get("scenario_sha256", ""),
@@ -191,4 +199,6 @@ def write_netcdf(folder: Path, path: Path | None = None) -> Path:
     folder = Path(folder)
     path = Path(path) if path is not None else folder / "results.nc"
     ds = build_dataset(folder)
-    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
+    # CF: a coordinate has no fill value (xarray gives every float variable NaN as one by default)
+    encoding = {c: {"_FillValue": None} for c in ds.coords}
+    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT", encoding=encoding))
