@@ -168,3 +168,19 @@ def test_an_ensemble_with_nothing_to_analyse_is_refused_before_it_runs_and_an_em
     assert ens["n_failed"] == 0
     lines = extremes_table([ens], (10800.0,))
     assert lines and not any("slack" in ln for ln in lines)
+
+
+def test_a_summary_row_records_the_sea_as_applied(tmp_path):
+    """summary.csv gave the Tp and gamma given (0 and 0), not those applied: now the resolved ones beside them."""
+    from fmus.waves.spectra import PiersonMoskowitz, dnv_gamma
+    t = np.arange(0.0, 60.0, DT)
+    _write_run(tmp_path / "j", t, np.sin(t), 5e7 + 1e6 * np.sin(t))
+    sc = load_scenario("case1").with_overrides({"waves": {"spectrum": "jonswap", "Tp": 0.0, "gamma": 0.0, "Hs": 6.0}})
+    res = SimpleNamespace(status="completed", message="", end_time=float(t[-1]), wall_time=1.0)
+    row = _summarise(sc, "j", tmp_path / "j", res, {"transient_s": 20.0, "block_s": 10.0, "version": 0})
+    tp = 2 * math.pi / PiersonMoskowitz(6.0).peak_frequency
+    assert (row["Tp_s"], row["spectrum"]) == (0.0, "jonswap")
+    assert row["applied_Tp_s"] == pytest.approx(tp) and row["applied_gamma"] == pytest.approx(dnv_gamma(6.0, tp))
+    assert row["applied_Hs_m"] == 6.0 and row["applied_peak_frequency_Hz"] == pytest.approx(1 / tp)
+    from orchestrator.campaigns.ensemble import SUMMARY_COLUMNS
+    assert {"spectrum", "applied_Tp_s", "applied_gamma"} <= set(SUMMARY_COLUMNS)

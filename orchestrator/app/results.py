@@ -8,7 +8,7 @@ import numpy as np
 
 from orchestrator.app.atomic import write_json
 
-__all__ = ["versions", "write_run_json"]
+__all__ = ["versions", "write_run_json", "applied_sea_of"]
 
 
 def versions() -> dict:
@@ -25,7 +25,7 @@ def versions() -> dict:
             "platform": platform.platform()}
 
 
-def _applied_sea(scenario) -> dict | None:
+def applied_sea_of(scenario) -> dict | None:
     """The sea as the wave code made it for the run (the resolved Tp and gamma, a table's own Hs; calm,
     Hs 0, in free vibration, whatever ``waves.Hs`` says; fmus/waves), with ``forcing``."""
     from fmus.waves.sea_parameters import applied_sea
@@ -56,6 +56,6 @@ def write_run_json(path: Path, scenario, result) -> None:
            "wall_time_s": result.wall_time, "scenario": scenario.data, "origin": scenario.origin,
            "seed": scenario["waves"]["seed"], "versions": versions(), "diagnostics": result.diagnostics,
            "timing_s": result.timing, "columns": result.columns, "scenario_sha256": scenario.identity(),
-           "applied_sea": _applied_sea(scenario), **_limits(scenario, Path(path).parent), **result.extra}
+           "applied_sea": applied_sea_of(scenario), **_limits(scenario, Path(path).parent), **result.extra}
     # whole or not at all (a full disk, a kill while writing): a private temporary file moved in
     write_json(path, doc, indent=2)

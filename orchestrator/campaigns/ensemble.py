@@ -49,7 +49,11 @@ __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemb
 # (None: the tendon's probe column, named after the scenario's probe height, orchestrator/engine/outputs.py)
 RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
              (None, "tendon_probe_m")]
-SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", "status", "message", "end_time_s",
+APPLIED_SEA_COLUMNS = ("spectrum", "applied_Hs_m", "applied_Tp_s", "applied_gamma", "applied_peak_frequency_Hz")
+"""The sea as applied (orchestrator/app/results.py, ``applied_sea``): JONSWAP's Tp = 0 and gamma = 0 resolved,
+a table's own Hs."""
+SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", *APPLIED_SEA_COLUMNS, "status", "message",
+                    "end_time_s",
                     "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m",
                     "tension_fatigue_damage_per_year", "tension_fatigue_life_years", "failed_before_cut"]
                    + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
@@ -182,6 +186,10 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
            "transient_s": transient, "block_s": float(analysis["block_s"]), "analysis": dict(analysis),
            "probe_height_m": float(sc["tendon"]["probe_height"]),
            "extremes": {}}
+    from orchestrator.app.results import applied_sea_of
+    sea = applied_sea_of(sc) or {}
+    row.update({"spectrum": w["spectrum"], "applied_Hs_m": sea.get("Hs_m"), "applied_Tp_s": sea.get("Tp_s"),
+                "applied_gamma": sea.get("gamma"), "applied_peak_frequency_Hz": sea.get("peak_frequency_Hz")})
     for _, n in RESPONSES:
         for s in ("mean", "std", "min", "max", "maxabs_dev"):
             row[f"{n}_{s}"] = math.nan
@@ -405,7 +413,7 @@ def _done(out: Path, r: Realisation) -> dict | None:
     return row if row is not None and row.get("scenario_sha256") == r.scenario.identity() else None
 
 
-ANALYSIS_VERSION = 5
+ANALYSIS_VERSION = 6
 """Raised when what a summary holds changes: a rerun then summarises the kept runs again."""
 
 
