@@ -196,7 +196,8 @@ def _cmd_ensemble(args) -> int:
     try:
         info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
                             fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
-                            retry_failed=not args.keep_failed, block=block, mpm_durations=tuple(durations))
+                            retry_failed=not args.keep_failed, block=block, mpm_durations=tuple(durations),
+                            figures=args.figures)
     except KeyboardInterrupt:
         done = sum(1 for r in reals if (out / "runs" / r.folder / "summary.json").is_file())
         print(f"tlp-cosim ensemble: interrupted: {done} of {len(reals)} realisations finished and are kept in "
@@ -401,6 +402,9 @@ def make_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_<tendon>_<forcing>)")
     e.add_argument("--keep-failed", action="store_true",
                    help="on a rerun, keep the realisations that failed instead of running them again")
+    e.add_argument("--figures", action="store_true",
+                   help="draw each realisation's summary.png too (off: about 1 s per realisation; every "
+                        "realisation's folder holds results.nc either way)")
     e.set_defaults(func=_cmd_ensemble)
 
     x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",

@@ -40,6 +40,9 @@ def test_summary_matches_single_runs_of_the_same_seeds(fmu_dir, tmp_path):
         # the same time series, to the last written digit, whichever worker ran it
         assert (alone / "timeseries.csv").read_bytes() == \
             (tmp_path / "ens" / "runs" / r.folder / "timeseries.csv").read_bytes()
+        # and the same netCDF as `run` writes; no figure per realisation unless asked
+        assert (tmp_path / "ens" / "runs" / r.folder / "results.nc").is_file()
+        assert not (tmp_path / "ens" / "runs" / r.folder / "summary.png").exists()
         d = np.genfromtxt(alone / "timeseries.csv", delimiter=",", names=True)
         y = d["hull_surge_m"][d["time_s"] >= TRANSIENT]
         row = summary[summary["seed"] == r.key["seed"]].iloc[0]
@@ -219,7 +222,9 @@ def test_a_damaged_summary_of_a_realisation_is_run_again_with_a_note(damage, fmu
     good = json.loads(summary.read_text())
     summary.write_text(damage)
     lines = []
-    info = run_ensemble(reals, tmp_path / "ens", workers=1, transient=TRANSIENT, fmu_dir=fmu_dir, log=lines.append)
+    info = run_ensemble(reals, tmp_path / "ens", workers=1, transient=TRANSIENT, fmu_dir=fmu_dir, log=lines.append,
+                        figures=True)
     assert info["completed"] == 1
+    assert (summary.parent / "summary.png").is_file() and (summary.parent / "results.nc").is_file()
     assert any("summary.json is missing or damaged: that realisation runs again" in m for m in lines), lines
     assert json.loads(summary.read_text())["surge_m_std"] == good["surge_m_std"]

@@ -323,6 +323,12 @@ def _duration_text(years: float) -> str:
     return f"{hours / 24:.3g} days" if hours >= 48 else f"{hours:.3g} hours"
 
 
+def write_result_files(folder: Path, res, figure: bool = True) -> None:
+    """The files a run's folder holds beside its time series, as ``run`` writes them: ``results.nc`` and,
+    with ``figure``, ``summary.png`` (for the realisations of ``ensemble`` and the runs of ``reproduce``)."""
+    _post_process(Results(Path(folder), res), None, figure)
+
+
 def _post_process(results: Results, points, figure: bool) -> None:
     """The files drawn from a run's time series, in its (private) folder."""
     if not (results.folder / "timeseries.csv").is_file():

@@ -234,7 +234,7 @@ def _axial_damage(sc, tension, window_s: float) -> float:
 
 
 def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
-                    analysis: dict, fmu_dir_given: bool = True) -> dict:
+                    analysis: dict, fmu_dir_given: bool = True, figure: bool = False) -> dict:
     """Run one realisation into ``out_root/runs/<folder>`` (atomically) and return its summary row.
     Runs on a Dask worker; skips a realisation whose folder already exists. A fault of the setup (the
     FMUs, the folders) raises :class:`SetupError`; what the model does (a slack tendon) is a result."""
@@ -261,6 +261,8 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
         # returned, not raised: Dask would retry the task and log each try
         shutil.rmtree(tmp, ignore_errors=True)
         return {"setup_error": f"{tag}: {' '.join(res.message.split())}"}
+    from orchestrator.app.api import write_result_files
+    write_result_files(tmp, res, figure=figure)      # results.nc (and with --figures summary.png), as `run` writes
     row = _summarise(sc, tag, tmp, res, analysis)
     row["scenario_sha256"] = sc.identity()
     write_json(tmp / "summary.json", row)
@@ -536,10 +538,13 @@ def _legacy_ensemble(folder: Path) -> dict | None:
 
 def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                  transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
-                 mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
+                 mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto",
+                 figures: bool = False) -> dict:
     """Run the ensemble into ``out`` while holding its lock (one ensemble per folder at a time), after
     checking that the folder is new, empty or an ensemble's (a user's ``summary.csv`` is never replaced);
-    see :func:`_run_ensemble` for the rest."""
+    see :func:`_run_ensemble` for the rest. Each realisation's folder holds ``results.nc`` as ``run``
+    writes it, and with ``figures`` its ``summary.png`` (off by default: about a second of drawing per
+    realisation, where the ensemble's own figures summarise them all)."""
     from orchestrator.app.ownership import claimed
     out = Path(out)
     if not realisations:
@@ -549,7 +554,7 @@ def run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, s
     with claimed(out, "ensemble", ENSEMBLE_FILES, f"tlp-cosim ensemble {base.name} ({len(realisations)} realisations)",
                  log, adopt=_legacy_ensemble, describe=f"ensembles of {base.name}"):
         return _run_ensemble(realisations, out, workers, scheduler, transient, retries, fmu_dir, log, mpm_durations,
-                             retry_failed, block)
+                             retry_failed, block, figures)
 
 
 def _check_window(realisations: list[Realisation], transient) -> None:
@@ -568,7 +573,8 @@ def _check_window(realisations: list[Realisation], transient) -> None:
 
 def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, scheduler: str | None = None,
                   transient: float | str = "auto", retries: int = 2, fmu_dir: str | Path | None = None, log=print,
-                  mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto") -> dict:
+                  mpm_durations=(10800.0,), retry_failed: bool = True, block: float | str = "auto",
+                  figures: bool = False) -> dict:
     """Run the realisations on Dask (a local cluster of ``workers`` processes, or the cluster at
     ``scheduler``), skipping those already in ``out/runs`` with the same resolved scenario (and, with
     ``retry_failed`` False, those that failed); write ``summary.csv`` (one row per realisation) and
@@ -644,7 +650,7 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
             client = Client(cluster)
         try:
             futs = [client.submit(run_realisation, r.scenario.data, r.scenario.origin, r.tag, r.folder,
-                                  str(out.resolve()), fmu_dir, analysis, given,
+                                  str(out.resolve()), fmu_dir, analysis, given, figures,
                                   key=f"tlp-{r.tag}-{uuid.uuid4().hex[:6]}", retries=retries, pure=False)
                     for r in todo]
             done = 0

@@ -162,6 +162,10 @@ def _run_one(spec_sc_data, origin, key, out_dir, fmu_dir) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.partial-", dir=out_dir.parent))
     try:
         res = run_scenario(sc, tmp, fmu_dir=fmu_dir, progress=False, log=lambda *_: None)
+        if not res.extra.get("setup_failed"):
+            # results.nc as `run` writes it; the report draws the figures, so no summary.png per run
+            from orchestrator.app.api import write_result_files
+            write_result_files(tmp, res, figure=False)
         if out_dir.is_symlink() or out_dir.is_file():
             out_dir.unlink()
         elif out_dir.exists():
