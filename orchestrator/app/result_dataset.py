@@ -163,6 +163,7 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     duration = float(tt[-1] - tt[0]) if tt.size > 1 else 0.0
     axial = miner_damage(top / props.steel_area, duration)
     ds.attrs.update({"min_top_tension_N": float(top.min()), "max_anchor_tension_N": float((top + q * props.length).max()),
+                     "tendon_steel_area_m2": float(props.steel_area),
                      "fatigue_sn_curve": axial["sn_curve"],
                      "fatigue_axial_damage": axial["damage"], "fatigue_axial_damage_per_year": axial["damage_per_year"],
                      "fatigue_axial_life_years": axial["life_years"],

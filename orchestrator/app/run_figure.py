@@ -2,9 +2,10 @@
 elevation, each as a time history beside its PSD, every axis with its unit. ``tlp-cosim run`` writes
 it; ``tlp-cosim plot DIR`` draws it again from a result folder.
 
-The PSD is Welch's over the record after the sea's ramp, with segments of eight slowest periods but at most
-half the record (``orchestrator.analysis.response_statistics.psd_segment``); its title gives the segment and the
-share of the variance the PSD holds.
+The PSD is Welch's over the record after the sea's ramp (a dotted line marks it), with segments of eight
+slowest periods but at most half the record (``orchestrator.analysis.response_statistics.psd_segment``),
+named in its legend; a record shorter than two slowest periods after the ramp (a run that stopped
+early) gets none, and the figure says so. Free vibration has no wave panel. Forces in MN.
 """
 from __future__ import annotations
 
@@ -17,9 +18,27 @@ from orchestrator.analysis.response_statistics import psd_segment, welch_psd
 __all__ = ["PANELS", "plot_summary", "plot_tendon_loads"]
 
 
+def tidy(fig) -> None:
+    """The rules every figure of the tool keeps (tests/test_figures.py): a panel without data is left out,
+    a linear axis shows its numbers as they are (no offset such as "+5.33e1", no x 1e7), and each panel
+    with lines has a legend."""
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        if not (ax.lines or ax.collections or ax.images or ax.patches):
+            ax.set_visible(False)
+            continue
+        for axis, scale in (("x", ax.get_xscale()), ("y", ax.get_yscale())):
+            if scale == "linear":
+                ax.ticklabel_format(axis=axis, useOffset=False, style="plain")
+        if ax.lines and ax.get_legend() is None:
+            ax.legend(fontsize=7, loc="best")
+
+
 def _save(fig, path: Path, title: str) -> Path:
     import matplotlib.pyplot as plt
     fig.suptitle(title, fontsize=10)
+    tidy(fig)
     fig.tight_layout()
     path = Path(path)
     from orchestrator.app.atomic import save_figure
@@ -44,36 +63,36 @@ def plot_summary(ts, path: Path, title: str, start_s: float = 0.0, slowest_perio
     sel = t >= start_s
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
     for i, (col, label, unit, scale) in enumerate(PANELS):
-        if col not in ts:
+        x = ts[col].to_numpy(float) if col in ts else None
+        if x is None or (col == "eta_m" and not np.any(x)):       # no sea (free vibration): no panel
             ax[i, 0].set_visible(False)
             ax[i, 1].set_visible(False)
             continue
-        x = ts[col].to_numpy(float)
-        ax[i, 0].plot(t, x * scale, lw=0.7)
+        ax[i, 0].plot(t, x * scale, lw=0.7, label=label)
         ax[i, 0].set_ylabel(f"{label} [{unit}]")
+        ax[i, 0].set_xlabel("time [s]", fontsize=8)
         ax[i, 0].grid(alpha=0.3)
         if col == "top_tension_N" and slack_margin_N is not None and x.min() < 0.25 * abs(x.mean()):
             # drawn only when the tension comes near it: else it squashes the axis
             ax[i, 0].axhline(slack_margin_N * scale, color="r", lw=0.8, ls="--", label="slack")
-        if np.count_nonzero(sel) >= 16 and np.std(x[sel]) > 0:
-            window = float(t[sel][-1] - t[sel][0])
+        if start_s > 0:
+            ax[i, 0].axvline(start_s, color="0.5", lw=0.6, ls=":", label="end of the sea's ramp (PSD from here)")
+        window = float(t[sel][-1] - t[sel][0]) if np.count_nonzero(sel) >= 2 else 0.0
+        if np.count_nonzero(sel) >= 16 and np.std(x[sel]) > 0 and window >= 2 * slowest_period_s:
             # at most half the record: one Hann segment would weigh its middle only, three overlapping
             # ones weigh it evenly but for its ends
             p = welch_psd(x[sel], dt, min(psd_segment(window, slowest_period_s), window / 2))
             S = p.S * scale ** 2
-            ax[i, 1].semilogy(p.f, np.maximum(S, 1e-300), lw=0.8)
+            ax[i, 1].semilogy(p.f, np.maximum(S, 1e-300), lw=0.8, label=f"Welch, {p.segment_s:.0f} s segments")
             ax[i, 1].set_xlim(0, min(1.0, p.f[-1]))
             ax[i, 1].set_ylim(S.max() * 1e-8, S.max() * 3)
-            kept = p.variance / float(np.var(x[sel]))
-            ax[i, 1].set_title(f"Welch, {p.segment_s:.0f} s segments, holds {kept:.2f} of the variance",
-                               fontsize=8)
-        ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
-        ax[i, 1].grid(alpha=0.3, which="both")
-    ax[-1, 0].set_xlabel("time [s]")
-    ax[-1, 1].set_xlabel("frequency [Hz]")
-    if start_s > 0:
-        for a in ax[:, 0]:
-            a.axvline(start_s, color="0.5", lw=0.6, ls=":")
+            ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
+            ax[i, 1].set_xlabel("frequency [Hz]", fontsize=8)
+            ax[i, 1].grid(alpha=0.3, which="both")
+        elif i == 0:
+            # a record too short (a run that stopped early) gives no PSD worth reading: said, not drawn
+            ax[i, 0].set_title(f"no PSDs: {window:.0f} s of record for them, under two slowest periods "
+                               f"({2 * slowest_period_s:.0f} s)", fontsize=8)
     return _save(fig, path, title)
 
 
@@ -95,11 +114,18 @@ def plot_tendon_loads(ds, path: Path, title: str) -> Path:
     ax[1].fill_betweenx(h, m_min * 1e-3, m_max * 1e-3, alpha=0.3, color="C1", label="min to max")
     ax[1].plot(ds.tendon_bending_moment_std_Nm.values * 1e-3, h, lw=1, color="C1", ls="--", label="std")
     ax[1].set_xlabel("bending moment [kN m]")
+    fy = ds.attrs.get("scenario_tendon_yield_stress")
+    area = ds.attrs.get("tendon_steel_area_m2")
+    if fy and area:
+        util = float(np.mean(ds.tendon_effective_tension_N.values)) / area / fy
+        ax[0].set_title(f"mean axial stress {util * fy / 1e6:.0f} MPa: {util:.2g} x the yield stress "
+                        f"({fy / 1e6:.0f} MPa)", fontsize=8)
     dmg = ds.tendon_fatigue_damage_per_year.values
-    ax[2].plot(dmg, h, lw=1, color="C3")
+    life = ds.attrs.get("fatigue_axial_life_years")
+    ax[2].plot(dmg, h, lw=1, color="C3", label="worst fibre" + (f"; axial life {life:.3g} years" if life else ""))
     if dmg.min() > 0 and dmg.max() / dmg.min() > 100:       # a log axis only where the damage spans decades
         ax[2].set_xscale("log")
-    ax[2].set_xlabel("fatigue damage per year (Miner, outer fibre)")
+    ax[2].set_xlabel("fatigue damage per year [1/year] (Miner, DNV-RP-C203 D)")
     for a in ax:
         a.grid(alpha=0.3, which="both")
     ax[0].legend(fontsize=8)

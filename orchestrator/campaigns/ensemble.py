@@ -486,7 +486,10 @@ def _exceedance_figures(rows: list[dict], ens: list[dict], folder: Path) -> list
                 panels.append((name, sign, unit, samples, est))
         if panels:
             tag = f"{g['case']}_{g['tendon']}_hs{g['Hs_m']:g}_tp{g['Tp_s']:g}"
-            paths.append(plot_exceedance(tag, panels, folder / f"exceedance_{tag}.png"))
+            tp = f"Tp {g['Tp_s']:g} s" if g["Tp_s"] else "Tp of the spectrum's own peak"
+            title = (f"{g['case']}, {g['tendon']} tendon, Hs {g['Hs_m']:g} m, {tp}: block maxima of the "
+                     "realisations against each fitted law")
+            paths.append(plot_exceedance(title, panels, folder / f"exceedance_{tag}.png"))
     return paths
 
 

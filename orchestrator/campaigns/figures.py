@@ -26,6 +26,8 @@ EXTRA_PANELS = [("top_tension_N", "top tension", "N"), ("eta_m", "wave elevation
 
 def _save(fig, path: Path) -> Path:
     from orchestrator.app.atomic import save_figure
+    from orchestrator.app.run_figure import tidy
+    tidy(fig)
     save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
@@ -36,27 +38,28 @@ def plot_run(title: str, t, series: dict, psds: dict, path: Path, f_max: float =
     present in ``series`` (top tension, wave elevation): time history on the left, PSD on the right (a
     quantity without a PSD in ``psds``, a calm sea's elevation, has its time history only). ``marks``
     maps a column to frequencies [Hz] drawn as dashed lines (e.g. natural frequencies)."""
-    rows = list(QUANTITIES) + [q for q in EXTRA_PANELS if q[0] in series]
-    fig, ax = plt.subplots(len(rows), 2, figsize=(11, 2.7 * len(rows)), gridspec_kw={"width_ratios": [1.6, 1]})
+    # a calm sea's elevation (free vibration) is all zeros: no panel for it
+    rows = list(QUANTITIES) + [q for q in EXTRA_PANELS if q[0] in series and np.any(np.asarray(series[q[0]]))]
+    fig, ax = plt.subplots(len(rows), 2, figsize=(11, 2.7 * len(rows)), gridspec_kw={"width_ratios": [1.6, 1]},
+                           squeeze=False)
     for i, (col, label, unit) in enumerate(rows):
         scale = 1e-6 if unit == "N" else 1.0
-        ax[i, 0].plot(t, np.asarray(series[col]) * scale, lw=0.7)
-        ax[i, 0].set_ylabel(f"{label} [{'MN' if unit == 'N' else unit}]")
+        unit = "MN" if unit == "N" else unit
+        ax[i, 0].plot(t, np.asarray(series[col]) * scale, lw=0.7, label=label)
+        ax[i, 0].set_ylabel(f"{label} [{unit}]")
+        ax[i, 0].set_xlabel("time [s]", fontsize=8)
         ax[i, 0].grid(alpha=0.3)
         if col not in psds:
             continue
         p = psds[col]
         sel = p.f <= f_max
-        unit = "MN" if unit == "N" else unit
-        ax[i, 1].semilogy(p.f[sel], np.maximum(p.S[sel] * scale ** 2, 1e-30), lw=0.8)
+        ax[i, 1].semilogy(p.f[sel], np.maximum(p.S[sel] * scale ** 2, 1e-30), lw=0.8,
+                          label=f"Welch, {p.segment_s:g} s segments")
         ax[i, 1].set_ylabel(f"PSD [{unit}$^2$/Hz]")
+        ax[i, 1].set_xlabel("frequency [Hz]", fontsize=8)
         ax[i, 1].grid(alpha=0.3, which="both")
-        for f in (marks or {}).get(col, []):
-            if f <= f_max:
-                ax[i, 1].axvline(f, color="C3", ls="--", lw=0.8)
-    ax[-1, 0].set_xlabel("time [s]")
-    ax[-1, 1].set_xlabel("frequency [Hz]")
-    ax[0, 1].set_title(f"Welch, segments of {psds[QUANTITIES[0][0]].segment_s:g} s", fontsize=9)
+        for k, f in enumerate(f for f in (marks or {}).get(col, []) if f <= f_max):
+            ax[i, 1].axvline(f, color="C3", ls="--", lw=0.8, label="natural frequencies" if k == 0 else "_")
     fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)
@@ -128,14 +131,19 @@ def plot_exceedance(title: str, panels: list, path: Path) -> Path:
         b = np.sort(np.asarray(b, float))
         if b.size:
             p = 1.0 - np.arange(1, b.size + 1) / (b.size + 1)
-            ax.semilogy(sign * b, p, "k.", ms=4, label=f"{b.size} block maxima")
+            scale, shown = (1e-6, "MN") if unit == "N" else (1.0, unit)      # forces in MN, as everywhere
+            ax.semilogy(sign * b * scale, p, "k.", ms=4, label=f"{b.size} block maxima")
             span = np.ptp(b) or abs(b[0]) or 1.0
             x = np.linspace(b[0] - 0.2 * span, b[-1] + 0.6 * span, 400)
             for label, prob in exceedance_laws(est, float(est["block_s"]), x).items():
-                ax.semilogy(sign * x, prob, lw=1.2, label=label)
+                ax.semilogy(sign * x * scale, prob, lw=1.2, label=label)
+        else:
+            shown = "MN" if unit == "N" else unit
         ax.set_ylim(max(1e-4, 0.3 / max(b.size, 1)), 1.0)
-        ax.set_xlabel(f"{name.replace('_', ' ')} over {est['block_s']:g} s [{unit}]")
-        ax.set_ylabel("probability of exceeding" if sign > 0 else "probability of falling below")
+        what = {"surge_max": "largest hull surge", "tension_max": "largest top tension",
+                "tension_min": "least top tension"}.get(name, name.replace("_", " "))
+        ax.set_xlabel(f"{what} in {est['block_s']:g} s [{shown}]")
+        ax.set_ylabel("probability of exceeding [-]" if sign > 0 else "probability of falling below [-]")
         ax.grid(alpha=0.3, which="both")
         if b.size:
             ax.legend(fontsize=7)
