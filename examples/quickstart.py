@@ -17,9 +17,10 @@ out = Path(sys.argv[1] if len(sys.argv) > 1 else "results/quickstart")
 
 # 1. calm water: the static tension
 calm = tlp.run("case1", out / "calm", overwrite=True, run={"duration": 10.0, "forcing": "none"})
-h, t = calm.scenario["hull"], calm.scenario["tendon"]
-closed_form = (h["water_density"] * h["g"] * h["volume_factor"] * math.pi * (h["outer_diameter"] / 2) ** 2
-               * (h["water_depth"] - t["length"]) - h["mass"] * h["g"])
+h, t, env = calm.scenario["hull"], calm.scenario["tendon"], calm.scenario["environment"]
+rho, g = env["water_density"], env["g"]
+closed_form = (rho * g * h["volume_factor"] * math.pi * (h["outer_diameter"] / 2) ** 2
+               * (h["water_depth"] - t["length"]) - h["mass"] * g)
 tension = calm.timeseries["top_tension_N"]
 print(f"calm water: top tension {tension.mean():.6g} N (closed form {closed_form:.6g} N), "
       f"drift over the run {tension.max() - tension.min():.3g} N")
