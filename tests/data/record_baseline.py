@@ -19,6 +19,9 @@ took the paper's reading of its added mass (on the full section: docs/model-deci
 strips, the exact wet volume with faces across the surface, and the face columns in the time series;
 the SSP files also for the new hull parameters (added_mass an Integer, stop_on_submergence,
 strip_rule, max_pitch 1.4) and the flat SSV without false Booleans (fmpy's SSP runner sets them true).
+The quick reproduction's ``results.json`` was re-recorded when every JSON file became strict JSON: its
+four infinite zero-upcrossing periods (runs that never cross their mean) are null now; nothing else
+changed.
 """
 from __future__ import annotations
 
