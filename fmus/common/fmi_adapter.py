@@ -87,9 +87,11 @@ class _Deserialized(dict):
 
 
 def _same_value(a, b) -> bool:
-    """Whether two parameter values are the same: of the same type (True is not 1) and equal, NaN
-    being NaN."""
-    return type(a) is type(b) and (a == b or (isinstance(a, float) and a != a and b != b))
+    """Whether two parameter values are the same: equal numbers (an int start value and the float an
+    importer set are one number; NaN is NaN), or equal of one type (True is not 1)."""
+    if isinstance(a, bool) or isinstance(b, bool) or not (isinstance(a, (int, float)) and isinstance(b, (int, float))):
+        return type(a) is type(b) and a == b
+    return a == b or (a != a and b != b)
 
 
 def _survive_fatal(slave) -> None:
