@@ -1,5 +1,8 @@
 """Stochastic ensembles: many sea realisations and sea states, each an independent co-simulation on a
-Dask worker, with response statistics across realisations and extreme-value fits.
+Dask worker, with response statistics across realisations and extreme-value fits. This module runs
+them; the grid (``ensemble_grid``), a realisation's summary row (``ensemble_rows``), the statistics
+across realisations (``ensemble_statistics``) and the figures (``ensemble_figures``) have modules of
+their own.
 
 Design:
 
@@ -29,48 +32,28 @@ import shutil
 import socket
 import time
 import uuid
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as sstats
 
 from orchestrator.app.atomic import atomic_write, read_json_row, write_csv, write_json
-from orchestrator.analysis.extreme_estimates import METHODS, extreme_estimates, join_flags, lead_estimate
-from orchestrator.analysis.extreme_samples import block_length, censored_at_failure, extreme_sample
+from orchestrator.analysis.extreme_samples import block_length
 from orchestrator.analysis.extremes import gumbel_fit  # noqa: F401 - re-exported
-from orchestrator.analysis.response_statistics import psd_segment, response_statistics, welch_psd
-from orchestrator.engine.outputs import probe_column
+from orchestrator.analysis.response_statistics import psd_segment, welch_psd
+# the ensemble's jobs, each in a module of its own; re-exported, since they are the ensemble's API
+from orchestrator.campaigns.ensemble_figures import _exceedance_figures
+from orchestrator.campaigns.ensemble_grid import MAX_REALISATIONS, Realisation, expand, parse_list
+from orchestrator.campaigns.ensemble_rows import EXTREMES, SUMMARY_COLUMNS, _summarise  # noqa: F401 - re-exported
+from orchestrator.campaigns.ensemble_statistics import ensemble_statistics, extremes_table
 
 __all__ = ["Realisation", "parse_list", "expand", "run_realisation", "run_ensemble", "ensemble_statistics",
-           "gumbel_fit", "SUMMARY_COLUMNS", "SetupError", "MAX_REALISATIONS"]
+           "extremes_table", "gumbel_fit", "SUMMARY_COLUMNS", "EXTREMES", "SetupError", "MAX_REALISATIONS"]
 
-# the responses summarised per realisation: column, short name
-# (None: the tendon's probe column, named after the scenario's probe height, orchestrator/engine/outputs.py)
-RESPONSES = [("hull_surge_m", "surge_m"), ("hull_pitch_rad", "pitch_rad"), ("top_tension_N", "tension_N"),
-             (None, "tendon_probe_m")]
-APPLIED_SEA_COLUMNS = ("spectrum", "applied_Hs_m", "applied_Tp_s", "applied_gamma", "applied_peak_frequency_Hz")
-"""The sea as applied (orchestrator/app/results.py, ``applied_sea``): JONSWAP's Tp = 0 and gamma = 0 resolved,
-a table's own Hs."""
-SUMMARY_COLUMNS = (["tag", "case", "tendon", "Hs_m", "Tp_s", "seed", *APPLIED_SEA_COLUMNS, "status", "message",
-                    "end_time_s",
-                    "wall_time_s", "worker", "window_s", "transient_s", "block_s", "probe_height_m",
-                    "tension_fatigue_damage_per_year", "tension_fatigue_life_years", "failed_before_cut"]
-                   + [f"{n}_{s}" for _, n in RESPONSES for s in ("mean", "std", "min", "max", "maxabs_dev")])
 
-# the extremes estimated across realisations: name, column, sign (-1: a minimum), unit
-EXTREMES = [("surge_max", "hull_surge_m", 1.0, "m"), ("tension_max", "top_tension_N", 1.0, "N"),
-            ("tension_min", "top_tension_N", -1.0, "N")]
-# the methods the validation against 3-hour runs supports for each extreme (docs/ensembles.md,
-# benchmarks/bench_extremes_validation.py); a summary leads with the most conservative of them
-VALIDATED_METHODS = {"surge_max": ("blocks", "pot"), "tension_max": ("blocks", "pot"), "tension_min": ("runs",)}
 # the responses whose ensemble-averaged PSD is reported
 PSD_RESPONSES = [("hull_surge_m", "surge_m", "m"), ("hull_pitch_rad", "pitch_rad", "rad"),
                  ("top_tension_N", "tension_N", "N")]
 
-MAX_REALISATIONS = 10000
-"""Realisations of one ensemble, checked before any is expanded (10000 three-hour runs are about
-four CPU-years of this machine)."""
 
 
 class SetupError(RuntimeError):
@@ -78,159 +61,14 @@ class SetupError(RuntimeError):
     realisation can run, so the ensemble stops instead of recording each as failed."""
 
 
-@dataclass
-class Realisation:
-    tag: str
-    scenario: object      # a resolved Scenario
-
-    @property
-    def folder(self) -> str:
-        """``runs/<folder>``: the tag and the hash of every resolved setting (``Scenario.identity``), so
-        that a rerun with another duration, step, forcing or node count never takes an old result
-        for its own."""
-        return f"{self.tag}-{self.scenario.identity()[:12]}"
-
-    @property
-    def key(self) -> dict:
-        w = self.scenario["waves"]
-        return {"Hs_m": float(w["Hs"]), "Tp_s": float(w["Tp"]), "seed": int(w["seed"])}
 
 
-def parse_list(text: str, kind=float, name: str = "list") -> list:
-    """``"1-4,7"`` -> [1, 2, 3, 4, 7] for integers; ``"6,9"`` -> [6.0, 9.0] for floats. ``name`` (the
-    option) names the list in errors; at most :data:`MAX_REALISATIONS` items, counted before any
-    range is expanded."""
-    out, count = [], 0
-    what = "an integer" if kind is int else "a number"
-    for part in str(text).split(","):
-        part = part.strip()
-        if not part:
-            continue
-        if kind is int and "-" in part[1:]:
-            a, b = part[0] + part[1:].split("-", 1)[0], part[1:].split("-", 1)[1]
-            try:
-                a, b = int(a), int(b)
-            except ValueError:
-                raise ValueError(f"{name} {text!r}: range {part!r} is not two integers a-b") from None
-            if b < a:
-                raise ValueError(f"{name} {text!r}: range {part!r}: the end is below the start")
-            count += b - a + 1
-            if count > MAX_REALISATIONS:
-                break
-            out.extend(range(a, b + 1))
-        else:
-            try:
-                v = kind(part)
-            except ValueError:
-                raise ValueError(f"{name} {text!r}: {part!r} is not {what}") from None
-            if isinstance(v, float) and not math.isfinite(v):
-                raise ValueError(f"{name} {text!r}: {part!r} is not finite")
-            count += 1
-            out.append(v)
-        if count > MAX_REALISATIONS:
-            break
-    if count > MAX_REALISATIONS:
-        raise ValueError(f"{name} {text!r}: more than {MAX_REALISATIONS} values")
-    if not out:
-        raise ValueError(f"{name} {text!r}: empty list")
-    return out
 
 
-def expand(base, seeds, hs_list=None, tp_list=None) -> list[Realisation]:
-    """Every combination of seed, Hs and Tp on the base scenario (None: the base's value)."""
-    kind = base["waves"]["spectrum"]
-    if hs_list and kind in ("table", "series"):
-        raise ValueError(f"--hs {','.join(f'{h:g}' for h in hs_list)}: waves.spectrum = {kind} takes its Hs from its "
-                         f"{'spectrum_table' if kind == 'table' else 'elevation_series'}, so every Hs would be the "
-                         f"same runs")
-    if tp_list and kind in ("pierson-moskowitz", "table", "series"):
-        raise ValueError(f"--tp {','.join(f'{t:g}' for t in tp_list)}: waves.spectrum = {kind} does not take a peak "
-                         f"period (use spectrum = jonswap)")
-    from fmus.waves.sea_parameters import SPECTRUM_READS
-    free = base["run"]["forcing"] == "none"
-    if len(seeds) > 1 and (free or "seed" not in SPECTRUM_READS[kind]):
-        why = ("run.forcing = none applies no sea" if free else
-               f"waves.spectrum = {kind} has no random phases")
-        raise ValueError(f"--seeds: {why}, so every seed would be the same run (give one seed)")
-    if free and (hs_list and len(hs_list) > 1 or tp_list and len(tp_list) > 1):
-        raise ValueError("--hs/--tp: run.forcing = none applies no sea, so every sea state would be the same run")
-    hs_list = hs_list or [base["waves"]["Hs"]]
-    tp_list = tp_list or [base["waves"]["Tp"]]
-    n = len(hs_list) * len(tp_list) * len(seeds)
-    if n > MAX_REALISATIONS:
-        raise ValueError(f"the grid has {n} realisations ({len(seeds)} seeds x {len(hs_list)} Hs x {len(tp_list)} "
-                         f"Tp): at most {MAX_REALISATIONS}")
-    out = []
-    for hs in hs_list:
-        for tp in tp_list:
-            for s in seeds:
-                sc = base.with_overrides({"waves": {"Hs": float(hs), "Tp": float(tp), "seed": int(s)}})
-                tag = f"{base.name}_{sc['tendon']['model']}_hs{hs:g}_tp{tp:g}_seed{s}"
-                out.append(Realisation(tag, sc))
-    tags = [r.tag for r in out]
-    if len(set(tags)) != len(tags):
-        raise ValueError("the grid repeats a realisation (a seed, Hs or Tp given twice)")
-    return out
 
 
-def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
-    """One realisation's row: its statistics over the window from ``analysis["transient_s"]`` and, under
-    ``extremes``, the data of each extreme-value estimate (``EXTREMES``) with blocks of
-    ``analysis["block_s"]``; a failed run's last block and cycle are censored."""
-    transient = float(analysis["transient_s"])
-    w = sc["waves"]
-    row = {"tag": tag, "case": sc.name, "tendon": sc["tendon"]["model"], "Hs_m": float(w["Hs"]),
-           "Tp_s": float(w["Tp"]), "seed": int(w["seed"]), "status": res.status,
-           "message": " ".join(res.message.split())[:500], "end_time_s": res.end_time,
-           "wall_time_s": res.wall_time, "worker": f"{socket.gethostname()}:{os.getpid()}", "window_s": 0.0,
-           "transient_s": transient, "block_s": float(analysis["block_s"]), "analysis": dict(analysis),
-           "probe_height_m": float(sc["tendon"]["probe_height"]),
-           "extremes": {}}
-    from orchestrator.app.results import applied_sea_of
-    sea = applied_sea_of(sc) or {}
-    row.update({"spectrum": w["spectrum"], "applied_Hs_m": sea.get("Hs_m"), "applied_Tp_s": sea.get("Tp_s"),
-                "applied_gamma": sea.get("gamma"), "applied_peak_frequency_Hz": sea.get("peak_frequency_Hz")})
-    for _, n in RESPONSES:
-        for s in ("mean", "std", "min", "max", "maxabs_dev"):
-            row[f"{n}_{s}"] = math.nan
-    row["tension_fatigue_damage_per_year"] = math.nan
-    row["tension_fatigue_life_years"] = math.nan
-    row["failed_before_cut"] = False
-    path = run_dir / "timeseries.csv"
-    if path.is_file():
-        d = np.genfromtxt(path, delimiter=",", names=True)
-        d = np.atleast_1d(d)
-        if d.size >= 1:
-            sel = d["time_s"] >= transient
-            if d.size >= 8 and np.count_nonzero(sel) >= 8:
-                dt = float(np.median(np.diff(d["time_s"])))
-                row["window_s"] = float(d["time_s"][sel][-1] - d["time_s"][sel][0])
-                for col, n in RESPONSES:
-                    col = col or probe_column(sc["tendon"]["probe_height"])
-                    st = response_statistics(d[col][sel], dt, segment_s=min(100.0, row["window_s"]))
-                    row.update({f"{n}_mean": st.mean, f"{n}_std": st.std, f"{n}_min": st.minimum,
-                                f"{n}_max": st.maximum, f"{n}_maxabs_dev": st.max_abs_deviation})
-                for name, col, sign, _unit in EXTREMES:
-                    row["extremes"][name] = extreme_sample(d[col][sel], dt, float(analysis["block_s"]),
-                                                           failed=res.status == "failed", sign=sign)
-                row["tension_fatigue_damage_per_year"] = _axial_damage(sc, d["top_tension_N"][sel], row["window_s"])
-                if math.isfinite(row["tension_fatigue_damage_per_year"]) and row["tension_fatigue_damage_per_year"] > 0:
-                    row["tension_fatigue_life_years"] = 1.0 / row["tension_fatigue_damage_per_year"]
-            elif res.status == "failed":
-                # failed before the cut: each extreme over the window would have passed the value the run
-                # had at its failure, so that value enters as a censored observation (never dropped)
-                row["failed_before_cut"] = True
-                for name, col, sign, _unit in EXTREMES:
-                    row["extremes"][name] = censored_at_failure(float(np.atleast_1d(d[col])[-1]), float(analysis["block_s"]),
-                                                                sign=sign)
-    return row
 
 
-def _axial_damage(sc, tension, window_s: float) -> float:
-    """Miner's damage per year of the tendon's axial stress T / A_steel (orchestrator.analysis.fatigue;
-    the same at every height: the net buoyancy only shifts the mean)."""
-    from orchestrator.analysis.fatigue import miner_damage
-    return miner_damage(np.asarray(tension, float) / sc.beam_properties().steel_area, window_s)["damage_per_year"]
 
 
 def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: str, fmu_dir: str | None,
@@ -274,118 +112,12 @@ def run_realisation(data: dict, origin: str, tag: str, folder: str, out_root: st
     return row
 
 
-def _ci_mean(x, level=0.95) -> tuple[float, float, float]:
-    x = np.asarray([v for v in x if math.isfinite(v)], dtype=float)
-    if x.size == 0:
-        return math.nan, math.nan, math.nan
-    m = float(x.mean())
-    if x.size < 2:
-        return m, math.nan, math.nan
-    half = float(sstats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
-    return m, m - half, m + half
 
 
-def _unit_suffix(key: str, unit: str) -> str:
-    """The unit of an ``extreme_estimates`` key: levels carry the response's unit, counts, ratios, shapes
-    and flags none."""
-    if key.endswith(("_extrapolation", "_flag", "_n", "_n_censored", "_xi", "_n_exceed", "_reason", "_method")):
-        return key
-    if key.endswith("_rate_per_s") or key.endswith("_s"):
-        return key
-    return f"{key}_{unit}"
 
 
-def ensemble_statistics(rows: list[dict], duration: float, mpm_durations=(10800.0,), level: float = 0.95) -> list[dict]:
-    """Across the realisations of each sea state (Hs, Tp): the mean of each response's standard deviation
-    with its confidence interval (Student t, shrinking as 1/sqrt(n), completed runs only); and for each
-    of ``EXTREMES`` (largest surge, largest and least top tension) the most probable maximum (minimum)
-    over the runs' analysed ``duration`` [s] and over each of ``mpm_durations`` [s] by four methods side
-    by side, each with its interval (``orchestrator.analysis.extreme_estimates``): Gumbel of the runs'
-    maxima, GEV of block maxima, Pareto of peaks over a threshold and Rayleigh/Rice. Failed
-    realisations enter the extremes as censored (their last block and cycle are lower bounds) and are
-    counted in ``n_failed``. A most probable least tension below zero is flagged ``slack``."""
-    groups: dict = {}
-    for r in rows:
-        groups.setdefault((r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]), []).append(r)
-    out = []
-    durations = (duration, *[D for D in mpm_durations if D != duration])
-    for (case, tendon, hs, tp), rs in sorted(groups.items()):
-        ok = [r for r in rs if r["status"] == "completed"]
-        g = {"case": case, "tendon": tendon, "Hs_m": hs, "Tp_s": tp, "n_runs": len(rs), "n_completed": len(ok),
-             "n_failed": sum(r["status"] == "failed" for r in rs), "duration_s": duration}
-        for _, n in RESPONSES:
-            m, lo, hi = _ci_mean([r[f"{n}_std"] for r in ok], level)
-            g.update({f"{n}_std_mean": m, f"{n}_std_ci_lo": lo, f"{n}_std_ci_hi": hi})
-        # fatigue from the completed runs only: a failed run's record ends at its failure, and its damage
-        # rate over that stretch is not the sea state's
-        dmg = [r.get("tension_fatigue_damage_per_year", math.nan) for r in ok]
-        m, lo, hi = _ci_mean(dmg, level)
-        g.update({"tension_fatigue_damage_per_year_mean": m, "tension_fatigue_damage_per_year_ci_lo": lo,
-                  "tension_fatigue_damage_per_year_ci_hi": hi,
-                  "tension_fatigue_life_years": 1.0 / m if math.isfinite(m) and m > 0 else math.nan,
-                  "tension_fatigue_life_years_ci_lo": 1.0 / hi if math.isfinite(hi) and hi > 0 else math.nan,
-                  "tension_fatigue_life_years_ci_hi": 1.0 / lo if math.isfinite(lo) and lo > 0 else math.nan,
-                  "tension_fatigue_n_runs": sum(math.isfinite(v) for v in dmg),
-                  "n_failed_before_cut": sum(bool(r.get("failed_before_cut")) for r in rs)})
-        used = [r for r in rs if r["status"] in ("completed", "failed") and r.get("extremes")]
-        for name, _col, sign, unit in EXTREMES:
-            samples = [r["extremes"][name] for r in used if name in r["extremes"]]
-            est = extreme_estimates(samples, durations, level, completed=[r["status"] == "completed" for r in used
-                                                                          if name in r["extremes"]])
-            for m in METHODS:
-                if m not in VALIDATED_METHODS[name]:
-                    for D in durations:
-                        k = f"{m}_mpm_{D:g}s_flag"
-                        est[k] = join_flags(est.get(k, ""), "not validated")
-            for D in durations:
-                lead = lead_estimate(est, D, sign, VALIDATED_METHODS[name])
-                k = f"lead_mpm_{D:g}s"
-                est.update({k: lead["mpm"], f"{k}_ci_lo": lead["ci_lo"], f"{k}_ci_hi": lead["ci_hi"],
-                            f"{k}_method": lead["method"], f"{k}_flag": lead["flag"]})
-            if name == "tension_min":
-                for k in [k for k in est if k.endswith("_flag")]:
-                    v = est.get(k[: -len("_flag")], math.nan)     # none where no record gave a sample
-                    if math.isfinite(v) and v < 0:
-                        est[k] = join_flags(est[k], "slack")
-            g.update({f"{name}_{_unit_suffix(k, unit)}": v for k, v in est.items()
-                      if k not in ("window_s", "block_s")})
-            g.setdefault("_estimates", {})[name] = est
-            g.setdefault("block_s", est.get("block_s", math.nan))
-        out.append(g)
-    return out
 
 
-def extremes_table(ens: list[dict], mpm_durations) -> list[str]:
-    """The console's closing table: per sea state and extreme, over each of ``mpm_durations``, the estimate
-    the summary leads with and every method's MPM with its interval, or why it gave none."""
-    lines = []
-    for g in ens:
-        lines.append(f"ensemble: {g['case']} {g['tendon']} Hs {g['Hs_m']:g} m Tp {g['Tp_s']:g} s: "
-                     f"{g['n_completed']} completed, {g['n_failed']} failed ({g.get('n_failed_before_cut', 0)} before "
-                     f"the cut, censored)")
-        for name, _col, sign, unit in EXTREMES:
-            est = g.get("_estimates", {}).get(name)
-            if not est:
-                continue
-            scale, u = (1e6, "MN") if unit == "N" else (1.0, unit)
-            for D in mpm_durations:
-                k = f"lead_mpm_{D:g}s"
-                head = (f"  {name} over {D:g} s: {est[k] / scale:.4g} {u} [{est[f'{k}_ci_lo'] / scale:.4g}, "
-                        f"{est[f'{k}_ci_hi'] / scale:.4g}] by {est[f'{k}_method']}" if est[f"{k}_method"] else
-                        f"  {name} over {D:g} s: no validated method ({', '.join(VALIDATED_METHODS[name])}) gave an "
-                        "estimate")
-                lines.append(head)
-                for m in METHODS:
-                    km = f"{m}_mpm_{D:g}s"
-                    v = est.get(km, math.nan)
-                    if math.isfinite(v):
-                        flag = est.get(f"{km}_flag", "")
-                        flag = flag.replace("not validated", "not validated for this extreme").strip()
-                        lines.append(f"    {m:7s} {v / scale:.4g} [{est[f'{km}_ci_lo'] / scale:.4g}, "
-                                     f"{est[f'{km}_ci_hi'] / scale:.4g}] {u}" + (f" ({flag})" if flag else ""))
-                    else:
-                        lines.append(f"    {m:7s} none: {est.get(f'{m}_reason') or 'no value over this duration'}")
-    return lines
 
 
 def _resummarise(out: Path, r: Realisation, row: dict, analysis: dict) -> dict:
@@ -470,27 +202,6 @@ def _add_psds(out: Path, realisations: list[Realisation], transient: float, segm
                                                              fmt="%.9g"))
 
 
-def _exceedance_figures(rows: list[dict], ens: list[dict], folder: Path) -> list[Path]:
-    """Per sea state, the exceedance probability of the block maxima of each extreme, empirical against
-    each fitted law (``orchestrator.campaigns.figures.plot_exceedance``)."""
-    from orchestrator.campaigns.figures import plot_exceedance
-    paths = []
-    for g in ens:
-        key = (g["case"], g["tendon"], g["Hs_m"], g["Tp_s"])
-        state = [r for r in rows if (r["case"], r["tendon"], r["Hs_m"], r["Tp_s"]) == key and r.get("extremes")]
-        panels = []
-        for name, _col, sign, unit in EXTREMES:
-            samples = [r["extremes"][name] for r in state if name in r["extremes"]]
-            est = g.get("_estimates", {}).get(name)
-            if samples and est:
-                panels.append((name, sign, unit, samples, est))
-        if panels:
-            tag = f"{g['case']}_{g['tendon']}_hs{g['Hs_m']:g}_tp{g['Tp_s']:g}"
-            tp = f"Tp {g['Tp_s']:g} s" if g["Tp_s"] else "Tp of the spectrum's own peak"
-            title = (f"{g['case']}, {g['tendon']} tendon, Hs {g['Hs_m']:g} m, {tp}: block maxima of the "
-                     "realisations against each fitted law")
-            paths.append(plot_exceedance(title, panels, folder / f"exceedance_{tag}.png"))
-    return paths
 
 
 TRANSIENT_SERIES = ("hull_surge_m", "hull_pitch_rad", "top_tension_N")
