@@ -14,6 +14,18 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
+def _options_build(sub) -> None:
+    """The options of ``tlp-cosim build``, declared beside its handler."""
+    b = sub.add_parser("build", help="build every FMU into one folder",
+                       description="Build the waves, hull and tendon FMUs with pythonfmu.")
+    b.add_argument("--out", default=str(_build.DEFAULT_OUT), help="output folder (default: %(default)s)")
+    b.add_argument("--tendon-nodes", type=int, default=_build.BuildConfig.tendon_nodes,
+                   help="tendon nodes carrying wave loads, fixed in the FMUs (default: %(default)s)")
+    b.add_argument("--hull-strips", type=int, default=_build.BuildConfig.hull_strips,
+                   help="hull strips for Morison loads, fixed in the FMUs (default: %(default)s)")
+    b.set_defaults(func=_cmd_build)
+
+
 def _cmd_build(args) -> int:
     cfg = _build.BuildConfig(tendon_nodes=args.tendon_nodes, hull_strips=args.hull_strips)
     _build.build_all(args.out, cfg)
@@ -72,6 +84,51 @@ def _sea_overrides(args, tp: bool = True) -> dict:
     return {"spectrum": args.spectrum, "gamma": _gamma(args.gamma), **({"Tp": args.tp} if tp else {})}
 
 
+def _options_run(sub) -> None:
+    """The options of ``tlp-cosim run``, declared beside its handler."""
+    from orchestrator.engine.coupling import SCHEMES
+    from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
+
+    r = sub.add_parser("run", help="run a scenario (a preset or a TOML file)",
+                       description="Run a scenario and write its result folder: timeseries.csv, run.json, "
+                                   "results.nc (netCDF of it all), summary.png, and with the options elevation.csv, "
+                                   "tendon_shape.csv and tendon_loads.png (docs/results.md). Options left out take "
+                                   "the scenario's values. A list that starts with a minus may be given as it is "
+                                   "(--elevation-at -100,0,100).")
+    r.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
+    r.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
+    r.add_argument("--forcing", choices=FORCING,
+                   help="none: free vibration from --offset; hull: waves on the hull only; all: hull and tendon")
+    r.add_argument("--hs", type=float, help="significant wave height [m]")
+    _add_sea_options(r)
+    r.add_argument("--seed", type=int, help="seed of the random phases")
+    r.add_argument("--duration", type=float, help="simulated time [s]")
+    r.add_argument("--dt", type=float, help="macro (communication) step [s]")
+    r.add_argument("--output-interval", type=float, help="time between written rows [s]")
+    r.add_argument("--shape-interval", type=float,
+                   help="time between snapshots of every tendon node (tendon_shape.csv, results.nc) [s]; 0: none")
+    r.add_argument("--nodes", type=int, help="tendon nodes (FMUs are built for it on first use)")
+    r.add_argument("--strips", type=int, help="hull strips (FMUs are built for it on first use)")
+    r.add_argument("--coupling", choices=SCHEMES,
+                   help="coupling scheme (auto: newton-motion-force for the beam, ijcsa for the spring)")
+    r.add_argument("--iterations", type=int, help="corrector iterations of the coupling scheme")
+    r.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
+    r.add_argument("--wave-evaluation", choices=("local", "fmu"),
+                   help="local (default): the hull and tendon FMUs evaluate the sea at their own stations; "
+                        "fmu: the waves FMU does, connected through FMI (the same sea, bit for bit)")
+    r.add_argument("--solver", choices=("cosim", "monolithic"), default="cosim",
+                   help="co-simulation of the FMUs (default) or the monolithic reference")
+    r.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    r.add_argument("--out", help="result folder (default: results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>)")
+    r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace the results of another run in --out (refused otherwise)")
+    r.add_argument("--no-figure", action="store_true", help="do not draw summary.png")
+    r.add_argument("--elevation-at", help="positions y [m] along the waves, e.g. -50,0,100: their wave elevation "
+                                          "into elevation.csv and results.nc")
+    r.set_defaults(func=_cmd_run)
+
+
 def _cmd_run(args) -> int:
     from orchestrator.app import api
     from orchestrator.app.runner import default_out_dir
@@ -108,12 +165,38 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _options_plot(sub) -> None:
+    """The options of ``tlp-cosim plot``, declared beside its handler."""
+    pl = sub.add_parser("plot", help="draw a result folder's summary figure again",
+                        description="Draw summary.png (surge, pitch, top tension and wave elevation with their "
+                                    "PSDs) from a result folder written by tlp-cosim run.")
+    pl.add_argument("folder", help="a result folder (with run.json and timeseries.csv)")
+    pl.add_argument("--out", help="the figure's file (default: FOLDER/summary.png; .png, .pdf or .svg)")
+    pl.set_defaults(func=_cmd_plot)
+
+
 def _cmd_plot(args) -> int:
     from orchestrator.app.api import open_results
     res = open_results(args.folder)
     path = res.plot(args.out)
     print(f"{path}: {res.scenario.name}, {res.status} at t = {res.end_time_s:g} s")
     return 0
+
+
+def _options_modes(sub) -> None:
+    """The options of ``tlp-cosim modes``, declared beside its handler."""
+    from orchestrator.app.scenario import TENDON_MODELS, preset_names
+
+    m = sub.add_parser("modes", help="natural frequencies and mode shapes about the static equilibrium",
+                       description="Linearise the coupled hull and tendon about their static equilibrium in "
+                                   "still water and print the natural frequencies (undamped).")
+    m.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
+    m.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
+    m.add_argument("--nodes", type=int, help="tendon nodes")
+    m.add_argument("-n", type=int, default=8, help="modes to print (default: %(default)s)")
+    m.add_argument("--all", action="store_true", help="print every mode")
+    m.add_argument("--json", help="also write frequencies and mode shapes to this JSON file")
+    m.set_defaults(func=_cmd_modes)
 
 
 def _cmd_modes(args) -> int:
@@ -145,6 +228,19 @@ def _cmd_modes(args) -> int:
     return 0
 
 
+def _options_reproduce(sub) -> None:
+    """The options of ``tlp-cosim reproduce``, declared beside its handler."""
+    rp = sub.add_parser("reproduce", help="run every scenario of the paper and write a report",
+                        description="Run the paper's study (orchestrator/campaigns/studies/paper.toml), analyse it and "
+                                    "write report.md / report.html with figures and the claims table.")
+    rp.add_argument("--quick", action="store_true", help="short runs (about 2 minutes), for CI")
+    rp.add_argument("--jobs", type=int, help="runs in parallel (default: the study's, 2)")
+    rp.add_argument("--study", default="paper", help="a study name or TOML file (default: %(default)s)")
+    rp.add_argument("--out", help="report folder (default: results/reproduce[-quick])")
+    rp.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
+    rp.set_defaults(func=_cmd_reproduce)
+
+
 def _cmd_reproduce(args) -> int:
     from pathlib import Path
 
@@ -155,6 +251,45 @@ def _cmd_reproduce(args) -> int:
               log=lambda m: print(m, file=sys.stderr), fmu_dir=args.fmu_dir)
     print(f"report: {out / 'report.md'} and {out / 'report.html'}")
     return 0
+
+
+def _options_ensemble(sub) -> None:
+    """The options of ``tlp-cosim ensemble``, declared beside its handler."""
+    from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
+
+    e = sub.add_parser("ensemble", help="many sea realisations and sea states in parallel, on Dask",
+                       description="Run one co-simulation per (seed, Hs, Tp) on a Dask cluster (a local cluster "
+                                   "of worker processes unless --scheduler is given); write one result folder per "
+                                   "realisation, summary.csv and ensemble_statistics.csv. A rerun skips the "
+                                   "realisations already done.")
+    e.add_argument("scenario", help=f"base scenario: preset ({', '.join(preset_names())}) or a .toml file")
+    e.add_argument("--seeds", required=True, help="seeds, e.g. 1-20 or 1,4,9")
+    e.add_argument("--hs", help="significant wave heights [m], e.g. 6,9 (default: the scenario's)")
+    e.add_argument("--tp", help="peak periods [s] for JONSWAP, e.g. 12,14 (default: the scenario's)")
+    _add_sea_options(e, tp=False)
+    e.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
+    e.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
+    e.add_argument("--duration", type=float, help="simulated time per realisation [s]")
+    e.add_argument("--dt", type=float, help="macro step [s]")
+    e.add_argument("--nodes", type=int, help="tendon nodes")
+    e.add_argument("--transient", default="auto",
+                   help="seconds cut before statistics, or auto: the start-up's end found in the runs "
+                        "(MSER on surge, pitch and tension; docs/ensembles.md) (default: %(default)s)")
+    e.add_argument("--block", default="auto",
+                   help="block length for the block maxima [s], or auto: 2.5 periods of the slowest mode, at "
+                        "least 60 s (default: %(default)s)")
+    e.add_argument("--mpm-durations", default="10800",
+                   help="durations [s] of the most probable extremes, besides one run's (default: %(default)s)")
+    e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
+    e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
+    e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_<tendon>_<forcing>)")
+    e.add_argument("--keep-failed", action="store_true",
+                   help="on a rerun, keep the realisations that failed instead of running them again")
+    e.add_argument("--figures", action="store_true",
+                   help="draw each realisation's summary.png too (off: about 1 s per realisation; every "
+                        "realisation's folder holds results.nc either way)")
+    e.set_defaults(func=_cmd_ensemble)
 
 
 def _cmd_ensemble(args) -> int:
@@ -226,6 +361,16 @@ def _export_setup(args):
     return sc, fmu_dir
 
 
+def _options_export_ssp(sub) -> None:
+    """The options of ``tlp-cosim export-ssp``, declared beside its handler."""
+    x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
+                       description="Write SystemStructure.ssd, the FMUs and the parameter set of a scenario into "
+                                   "an .ssp file (SSP 1.0) for a generic fixed-step master (libcosim, fmpy).")
+    _add_export_options(x, "stop time written as the default experiment [s]",
+                        "the .ssp file to write (default: <scenario>.ssp)")
+    x.set_defaults(func=_cmd_export_ssp)
+
+
 def _cmd_export_ssp(args) -> int:
     from pathlib import Path
 
@@ -237,6 +382,15 @@ def _cmd_export_ssp(args) -> int:
     print(f"{out}: SSP 1.0 of {sc.name} for a fixed step of {args.dt:g} s (explicit Jacobi exchange, {notes[0]}); "
           f"run it with libcosim or fmpy (docs/other-tools.md)")
     return 0
+
+
+def _options_export_osp(sub) -> None:
+    """The options of ``tlp-cosim export-osp``, declared beside its handler."""
+    xo = sub.add_parser("export-osp", help="write the coupled system as an OSP system structure for libcosim",
+                        description="Write OspSystemStructure.xml and the FMUs of a scenario into a folder, the "
+                                    "Open Simulation Platform's own configuration format (libcosim, cosim CLI).")
+    _add_export_options(xo, "end time written into the structure [s]", "the folder to write (default: <scenario>-osp)")
+    xo.set_defaults(func=_cmd_export_osp)
 
 
 def _cmd_export_osp(args) -> int:
@@ -251,6 +405,20 @@ def _cmd_export_osp(args) -> int:
           f"FMUs; run it "
           f"with libcosim (CosimExecution.from_osp_config_file, or cosim run {path.parent}) (docs/other-tools.md)")
     return 0
+
+
+def _options_show(sub) -> None:
+    """The options of ``tlp-cosim show``, declared beside its handler."""
+    from orchestrator.app.scenario import preset_names
+
+    sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",
+                        description="Print the scenario as the run would see it: the preset or file with every "
+                                    "default filled in and every value checked. With --annotated, each key carries "
+                                    "its unit, meaning and range as a comment (a template for your own files).")
+    sh.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
+    sh.add_argument("--annotated", action="store_true", help="a comment with unit, meaning and range on every key")
+    sh.add_argument("--out", help="write to this file instead of the standard output")
+    sh.set_defaults(func=_cmd_show)
 
 
 def _cmd_show(args) -> int:
@@ -271,6 +439,15 @@ def _cmd_show(args) -> int:
     else:
         sys.stdout.write(text)
     return 0
+
+
+def _options_schema(sub) -> None:
+    """The options of ``tlp-cosim schema``, declared beside its handler."""
+    sc = sub.add_parser("schema", help="the JSON Schema of a scenario file, for editors that check TOML",
+                        description="Print (or write) the JSON Schema of a scenario file: every section and key "
+                                    "with its type, range and default (orchestrator/app/schema.py).")
+    sc.add_argument("--out", help="write it to this file instead of printing it")
+    sc.set_defaults(func=_cmd_schema)
 
 
 def _cmd_schema(args) -> int:
@@ -296,151 +473,15 @@ def _version_text() -> str:
 
 
 def make_parser() -> argparse.ArgumentParser:
-    from orchestrator.engine.coupling import SCHEMES
-    from orchestrator.app.scenario import FORCING, TENDON_MODELS, preset_names
-
+    """The command line: each sub-command's options are declared by its ``_options_*`` beside its handler."""
     p = argparse.ArgumentParser(
         prog="tlp-cosim",
         description="Co-simulation of a tension leg platform in random seas (FMI 2.0 components).")
     p.add_argument("--version", action="version", version=_version_text())
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
-    b = sub.add_parser("build", help="build every FMU into one folder",
-                       description="Build the waves, hull and tendon FMUs with pythonfmu.")
-    b.add_argument("--out", default=str(_build.DEFAULT_OUT), help="output folder (default: %(default)s)")
-    b.add_argument("--tendon-nodes", type=int, default=_build.BuildConfig.tendon_nodes,
-                   help="tendon nodes carrying wave loads, fixed in the FMUs (default: %(default)s)")
-    b.add_argument("--hull-strips", type=int, default=_build.BuildConfig.hull_strips,
-                   help="hull strips for Morison loads, fixed in the FMUs (default: %(default)s)")
-    b.set_defaults(func=_cmd_build)
-
-    r = sub.add_parser("run", help="run a scenario (a preset or a TOML file)",
-                       description="Run a scenario and write its result folder: timeseries.csv, run.json, "
-                                   "results.nc (netCDF of it all), summary.png, and with the options elevation.csv, "
-                                   "tendon_shape.csv and tendon_loads.png (docs/results.md). Options left out take "
-                                   "the scenario's values. A list that starts with a minus may be given as it is "
-                                   "(--elevation-at -100,0,100).")
-    r.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
-    r.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
-    r.add_argument("--forcing", choices=FORCING,
-                   help="none: free vibration from --offset; hull: waves on the hull only; all: hull and tendon")
-    r.add_argument("--hs", type=float, help="significant wave height [m]")
-    _add_sea_options(r)
-    r.add_argument("--seed", type=int, help="seed of the random phases")
-    r.add_argument("--duration", type=float, help="simulated time [s]")
-    r.add_argument("--dt", type=float, help="macro (communication) step [s]")
-    r.add_argument("--output-interval", type=float, help="time between written rows [s]")
-    r.add_argument("--shape-interval", type=float,
-                   help="time between snapshots of every tendon node (tendon_shape.csv, results.nc) [s]; 0: none")
-    r.add_argument("--nodes", type=int, help="tendon nodes (FMUs are built for it on first use)")
-    r.add_argument("--strips", type=int, help="hull strips (FMUs are built for it on first use)")
-    r.add_argument("--coupling", choices=SCHEMES,
-                   help="coupling scheme (auto: newton-motion-force for the beam, ijcsa for the spring)")
-    r.add_argument("--iterations", type=int, help="corrector iterations of the coupling scheme")
-    r.add_argument("--offset", type=float, help="initial surge of the tendon top [m]")
-    r.add_argument("--wave-evaluation", choices=("local", "fmu"),
-                   help="local (default): the hull and tendon FMUs evaluate the sea at their own stations; "
-                        "fmu: the waves FMU does, connected through FMI (the same sea, bit for bit)")
-    r.add_argument("--solver", choices=("cosim", "monolithic"), default="cosim",
-                   help="co-simulation of the FMUs (default) or the monolithic reference")
-    r.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
-    r.add_argument("--out", help="result folder (default: results/<scenario>_<tendon>_<forcing>_hs<Hs>_seed<seed>)")
-    r.add_argument("--quiet", action="store_true", help="no progress line")
-    r.add_argument("--overwrite", action="store_true",
-                   help="replace the results of another run in --out (refused otherwise)")
-    r.add_argument("--no-figure", action="store_true", help="do not draw summary.png")
-    r.add_argument("--elevation-at", help="positions y [m] along the waves, e.g. -50,0,100: their wave elevation "
-                                          "into elevation.csv and results.nc")
-    r.set_defaults(func=_cmd_run)
-
-    m = sub.add_parser("modes", help="natural frequencies and mode shapes about the static equilibrium",
-                       description="Linearise the coupled hull and tendon about their static equilibrium in "
-                                   "still water and print the natural frequencies (undamped).")
-    m.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or path to a .toml file")
-    m.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model (default: the scenario's, beam)")
-    m.add_argument("--nodes", type=int, help="tendon nodes")
-    m.add_argument("-n", type=int, default=8, help="modes to print (default: %(default)s)")
-    m.add_argument("--all", action="store_true", help="print every mode")
-    m.add_argument("--json", help="also write frequencies and mode shapes to this JSON file")
-    m.set_defaults(func=_cmd_modes)
-
-    rp = sub.add_parser("reproduce", help="run every scenario of the paper and write a report",
-                        description="Run the paper's study (orchestrator/campaigns/studies/paper.toml), analyse it and "
-                                    "write report.md / report.html with figures and the claims table.")
-    rp.add_argument("--quick", action="store_true", help="short runs (about 2 minutes), for CI")
-    rp.add_argument("--jobs", type=int, help="runs in parallel (default: the study's, 2)")
-    rp.add_argument("--study", default="paper", help="a study name or TOML file (default: %(default)s)")
-    rp.add_argument("--out", help="report folder (default: results/reproduce[-quick])")
-    rp.add_argument("--fmu-dir", help="use the FMUs in this folder instead of building them")
-    rp.set_defaults(func=_cmd_reproduce)
-
-    e = sub.add_parser("ensemble", help="many sea realisations and sea states in parallel, on Dask",
-                       description="Run one co-simulation per (seed, Hs, Tp) on a Dask cluster (a local cluster "
-                                   "of worker processes unless --scheduler is given); write one result folder per "
-                                   "realisation, summary.csv and ensemble_statistics.csv. A rerun skips the "
-                                   "realisations already done.")
-    e.add_argument("scenario", help=f"base scenario: preset ({', '.join(preset_names())}) or a .toml file")
-    e.add_argument("--seeds", required=True, help="seeds, e.g. 1-20 or 1,4,9")
-    e.add_argument("--hs", help="significant wave heights [m], e.g. 6,9 (default: the scenario's)")
-    e.add_argument("--tp", help="peak periods [s] for JONSWAP, e.g. 12,14 (default: the scenario's)")
-    _add_sea_options(e, tp=False)
-    e.add_argument("--tendon", choices=TENDON_MODELS, help="tendon model")
-    e.add_argument("--forcing", choices=FORCING, help="which bodies the waves load")
-    e.add_argument("--duration", type=float, help="simulated time per realisation [s]")
-    e.add_argument("--dt", type=float, help="macro step [s]")
-    e.add_argument("--nodes", type=int, help="tendon nodes")
-    e.add_argument("--transient", default="auto",
-                   help="seconds cut before statistics, or auto: the start-up's end found in the runs "
-                        "(MSER on surge, pitch and tension; docs/ensembles.md) (default: %(default)s)")
-    e.add_argument("--block", default="auto",
-                   help="block length for the block maxima [s], or auto: 2.5 periods of the slowest mode, at "
-                        "least 60 s (default: %(default)s)")
-    e.add_argument("--mpm-durations", default="10800",
-                   help="durations [s] of the most probable extremes, besides one run's (default: %(default)s)")
-    e.add_argument("--workers", type=int, default=2, help="local worker processes (default: %(default)s)")
-    e.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
-    e.add_argument("--fmu-dir", help="FMUs to use (a path every worker sees; default: build them here)")
-    e.add_argument("--out", help="ensemble folder (default: results/ensemble_<scenario>_<tendon>_<forcing>)")
-    e.add_argument("--keep-failed", action="store_true",
-                   help="on a rerun, keep the realisations that failed instead of running them again")
-    e.add_argument("--figures", action="store_true",
-                   help="draw each realisation's summary.png too (off: about 1 s per realisation; every "
-                        "realisation's folder holds results.nc either way)")
-    e.set_defaults(func=_cmd_ensemble)
-
-    x = sub.add_parser("export-ssp", help="write the coupled system as an SSP file for other FMI tools",
-                       description="Write SystemStructure.ssd, the FMUs and the parameter set of a scenario into "
-                                   "an .ssp file (SSP 1.0) for a generic fixed-step master (libcosim, fmpy).")
-    _add_export_options(x, "stop time written as the default experiment [s]",
-                        "the .ssp file to write (default: <scenario>.ssp)")
-    x.set_defaults(func=_cmd_export_ssp)
-
-    sc = sub.add_parser("schema", help="the JSON Schema of a scenario file, for editors that check TOML",
-                        description="Print (or write) the JSON Schema of a scenario file: every section and key "
-                                    "with its type, range and default (orchestrator/app/schema.py).")
-    sc.add_argument("--out", help="write it to this file instead of printing it")
-    sc.set_defaults(func=_cmd_schema)
-
-    pl = sub.add_parser("plot", help="draw a result folder's summary figure again",
-                        description="Draw summary.png (surge, pitch, top tension and wave elevation with their "
-                                    "PSDs) from a result folder written by tlp-cosim run.")
-    pl.add_argument("folder", help="a result folder (with run.json and timeseries.csv)")
-    pl.add_argument("--out", help="the figure's file (default: FOLDER/summary.png; .png, .pdf or .svg)")
-    pl.set_defaults(func=_cmd_plot)
-
-    xo = sub.add_parser("export-osp", help="write the coupled system as an OSP system structure for libcosim",
-                        description="Write OspSystemStructure.xml and the FMUs of a scenario into a folder, the "
-                                    "Open Simulation Platform's own configuration format (libcosim, cosim CLI).")
-    _add_export_options(xo, "end time written into the structure [s]", "the folder to write (default: <scenario>-osp)")
-    xo.set_defaults(func=_cmd_export_osp)
-
-    sh = sub.add_parser("show", help="print a scenario resolved, every key with its value, as TOML",
-                        description="Print the scenario as the run would see it: the preset or file with every "
-                                    "default filled in and every value checked. With --annotated, each key carries "
-                                    "its unit, meaning and range as a comment (a template for your own files).")
-    sh.add_argument("scenario", help=f"preset ({', '.join(preset_names())}) or a .toml file")
-    sh.add_argument("--annotated", action="store_true", help="a comment with unit, meaning and range on every key")
-    sh.add_argument("--out", help="write to this file instead of the standard output")
-    sh.set_defaults(func=_cmd_show)
+    for options in (_options_build, _options_run, _options_modes, _options_reproduce, _options_ensemble,
+                    _options_export_ssp, _options_schema, _options_plot, _options_export_osp, _options_show):
+        options(sub)
     return p
 
 
