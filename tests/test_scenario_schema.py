@@ -280,6 +280,8 @@ def test_gravity_and_water_density_have_one_home_that_every_model_reads():
                          ("waves", "g")]:
         with pytest.raises(ScenarioError, match=rf"{section}\.{key} moved to \[environment\] {key}"):
             scenario_from_data({section: {key: 9.8 if key == "g" else 1000.0}})
+        with pytest.raises(ScenarioError, match=rf"{section}\.{key} moved to \[environment\] {key}"):
+            load_scenario("case1").with_overrides({section: {key: 9.8 if key == "g" else 1000.0}})
     sc = scenario_from_data({"environment": {"g": 9.7, "water_density": 1020.0}})
     assert sc.hull_parameters()["g"] == sc.tendon_parameters()["g"] == sc.waves_parameters()["g"] == 9.7
     assert sc.hull_parameters()["water_density"] == sc.tendon_parameters()["water_density"] == 1020.0

@@ -117,6 +117,7 @@ class Scenario:
         for section, values in overrides.items():
             for k, v in values.items():
                 if v is not None:
+                    _check_key(d, section, k, self.origin)
                     d[section][k] = v
         return _validate(d, self.origin)
 
@@ -306,6 +307,20 @@ def load_scenario(source: str) -> Scenario:
     return scenario_from_data(raw, origin)
 
 
+def _check_key(d: dict, section: str, k, origin: str) -> None:
+    """Refuse a key [section] does not hold, with the hint where it moved or was replaced."""
+    if section not in d:
+        raise ScenarioError(f"{origin}: unknown section [{schema.key_text(section)}]: allowed {', '.join(d)}")
+    if section == "hull" and k in RETIRED_HULL_KEYS:
+        raise ScenarioError(f"{origin}: {RETIRED_HULL_KEYS[k]}")
+    if section in ("hull", "tendon", "waves") and k in ENVIRONMENT_KEYS:
+        raise ScenarioError(f"{origin}: {section}.{k} moved to [environment] {k}, the one value every "
+                            "model reads (write it there once)")
+    if k not in d[section]:
+        raise ScenarioError(f"{origin}: unknown key {section}.{schema.key_text(k)}: allowed "
+                            f"{', '.join(d[section])}")
+
+
 def scenario_from_data(raw: dict, origin: str = "scenario") -> Scenario:
     """A scenario from ``raw`` ({section: {key: value}}, as read from TOML), the defaults filled in and
     every value checked; ``origin`` names it in errors."""
@@ -316,13 +331,6 @@ def scenario_from_data(raw: dict, origin: str = "scenario") -> Scenario:
         if not isinstance(values, dict):
             raise ScenarioError(f"{origin}: [{section}] must be a table")
         for k, v in values.items():
-            if section == "hull" and k in RETIRED_HULL_KEYS:
-                raise ScenarioError(f"{origin}: {RETIRED_HULL_KEYS[k]}")
-            if section in ("hull", "tendon", "waves") and k in ENVIRONMENT_KEYS:
-                raise ScenarioError(f"{origin}: {section}.{k} moved to [environment] {k}, the one value every "
-                                    "model reads (write it there once)")
-            if k not in d[section]:
-                raise ScenarioError(f"{origin}: unknown key {section}.{schema.key_text(k)}: allowed "
-                                    f"{', '.join(d[section])}")
+            _check_key(d, section, k, origin)
             d[section][k] = v
     return _validate(d, origin)
