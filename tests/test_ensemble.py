@@ -154,14 +154,14 @@ def test_an_interrupted_ensemble_keeps_what_it_finished_and_the_rerun_completes_
 def test_a_ctrl_c_says_what_finished_and_that_the_same_command_resumes(fmu_dir, tmp_path):
     """A Ctrl-C'd ensemble said only "interrupted"."""
     out = tmp_path / "ens"
-    proc = _start(out, "1-4", 1, fmu_dir)
+    proc = _start(out, "1-60", 1, fmu_dir)       # more than it can finish before the Ctrl-C
     _wait_for_done(out, 1, proc)
     os.killpg(proc.pid, signal.SIGINT)
     _, stderr = proc.communicate(timeout=180)
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == 130, stderr[-1500:]
     done = len(_finished(out))
-    assert re.search(rf"interrupted: {done} of 4 realisations finished and are kept in \S+; the same command runs "
-                     rf"the other {4 - done} and writes the summary", stderr), stderr[-1500:]
+    assert re.search(rf"interrupted: {done} of 60 realisations finished and are kept in \S+; the same command runs "
+                     rf"the other {60 - done} and writes the summary", stderr), stderr[-1500:]
 
 
 def test_gumbel_fit_recovers_its_parameters_and_confidence_intervals_shrink():

@@ -263,9 +263,7 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
     sc = scenario(source, **sections)
     out = Path(out) if out is not None else default_out_dir(sc, solver)
     from orchestrator.app.limits import physical_limit_warnings
-    limits = physical_limit_warnings(sc)
-    for w in limits:            # before the run, since it may be long; in run.json and the results too
-        say(f"warning: {w}")
+    limits = physical_limit_warnings(sc)     # computed before the run; in run.json and among the warnings
     with FolderLock(out, f"tlp-cosim run {sc.name} (solver {solver})") as lock:
         for note in lock.notes:
             say(f"note: {note}")
@@ -306,8 +304,7 @@ def run(source: str | Scenario | dict = "case1", out: str | Path | None = None, 
     if res.status == "failed" and "tendon slack" in res.message:
         results.warnings.append(slack_explanation(sc))
     for w in results.warnings:
-        if w not in limits:
-            say(f"warning: {w}")
+        say(f"warning: {w}")
     return results
 
 

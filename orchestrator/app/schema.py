@@ -56,7 +56,8 @@ TENDON_EXTRA_KEYS = (
     P("probe_height", 282.0, "m", "Height above the sea floor of the tendon surge column", float, 0.0,
       "length"),
     P("yield_stress", 355e6, "Pa", "Yield stress of the tendon's steel (S355 by default): a beam tendon whose mean "
-      "axial stress at rest exceeds it is warned about before the run and in run.json", float, 0.0, 5e9, lo_open=True),
+      "axial stress at rest exceeds it is warned about (computed before the run; among its warnings and in "
+      "run.json)", float, 0.0, 5e9, lo_open=True),
 )
 RUN_KEYS = (
     P("duration", 600.0, "s", "Simulated time", float, 0.0, 1e6, lo_open=True),
