@@ -328,6 +328,10 @@ def _cmd_ensemble(args) -> int:
         raise ValueError(f"--mpm-durations {args.mpm_durations}: each must be in (0, 1e7] s")
     reals = expand(base, seeds, hs, tp)
     out = Path(args.out or f"results/ensemble_{base.name}_{base['tendon']['model']}_{base['run']['forcing']}")
+    import signal
+    # a Ctrl-C is a KeyboardInterrupt here even where the shell started us with SIGINT ignored (a
+    # background job of a script), as `run` takes it through its own handler
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         info = run_ensemble(reals, out, workers=args.workers, scheduler=args.scheduler, transient=transient,
                             fmu_dir=args.fmu_dir, log=lambda m: print(m, file=sys.stderr),
