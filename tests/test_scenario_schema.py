@@ -158,7 +158,8 @@ def test_the_sea_and_the_static_equilibrium_are_checked_before_any_fmu(tmp_path,
         ("[waves]\nspectrum = 'jonswap'\ngamma = 0.5\n", "waves.gamma = 0.5 is out of range"),
         ("[waves]\ngamma = 2.0\n", "waves.gamma = 2.0 applies to jonswap only"),
         ("[waves]\nTp = 12.0\n", "waves.Tp = 12.0 s applies to jonswap only"),
-        ("[hull]\nmass = 1e9\n", "no stable pitch equilibrium"),
+        ("[hull]\nmass = 1e9\n", "hull.max_pitch = 1.4 rad leaves no stable equilibrium: allowed a hull that "
+                                 "floats stably below it (none for hull.mass = 1e+09 kg"),
         ("[hull]\nmass = 5.5e6\ninertia_cm = 1e9\ncm_height = 1.0\n", "hull.mass = 5500000.0 kg sinks the hull"),
     ]
     for text, msg in cases:

@@ -278,7 +278,15 @@ def _check_steps(r: dict, t: dict, h: dict, nodes: int) -> None:
 def _check_static_equilibrium(hull: HullProperties, hinge_height: float) -> None:
     """A hull that floats upright at a pitch it can hold and pulls its tendon taut: else no run starts
     (the FMUs would refuse it at t = 0, after being loaded)."""
-    eq = stable_equilibrium(hull, hinge_height)
+    try:
+        eq = stable_equilibrium(hull, hinge_height)
+    except ValueError:
+        # named by the scenario's keys that set it (the physics' own message knows no sections)
+        raise ParameterError("hull.max_pitch", hull.max_pitch, "a hull that floats stably below it (none for "
+                             f"hull.mass = {hull.mass:g} kg, hull.volume_factor = {hull.volume_factor:g}, "
+                             f"hull.cm_height = {hull.cm_height:g} m, environment.water_density = "
+                             f"{hull.water_density:g} kg/m3 on tendon.length = {hinge_height:g} m)", "rad",
+                             problem="leaves no stable equilibrium") from None
     hs = hydrostatics(hull, hinge_height, eq.pitch)
     check_submergence(hull, hs, eq.pitch, 0.0)
     tension = hs.buoyancy - hull.mass * hull.g
