@@ -223,20 +223,19 @@ class Results:
         from orchestrator.app.ownership import FolderLock, add_to_manifest, read_manifest
         from orchestrator.app.runner import OutDirError
         names = ("summary.png", "tendon_loads.png")
-        man = read_manifest(self.folder)
-        if man is None:     # a run's private folder before it is published, or a user's copy
-            foreign = [n for n in names if (self.folder / n).exists() or (self.folder / n).is_symlink()]
+
+        def check(man) -> None:
+            owned = set(man["files"]) if man else set()
+            foreign = [n for n in names if n not in owned and ((self.folder / n).exists()
+                                                               or (self.folder / n).is_symlink())]
             if foreign:
                 raise OutDirError(f"{self.folder / foreign[0]}: exists and this tool did not write it: give the "
                                   "figure another file (--out, plot(path)) or move it away (nothing was changed)")
+        if read_manifest(self.folder) is None:  # a run's private folder before it is published, or a user's copy
+            check(None)
             return self.plot(self.folder / "summary.png")
         with FolderLock(self.folder, f"tlp-cosim plot {self.folder}"):
-            man = read_manifest(self.folder) or man
-            foreign = [n for n in names if n not in man["files"] and ((self.folder / n).exists()
-                                                                      or (self.folder / n).is_symlink())]
-            if foreign:
-                raise OutDirError(f"{self.folder / foreign[0]}: exists and this tool did not write it: give the "
-                                  "figure another file (--out, plot(path)) or move it away (nothing was changed)")
+            check(read_manifest(self.folder))
             out = self.plot(self.folder / "summary.png")
             add_to_manifest(self.folder, [n for n in names if (self.folder / n).exists()])
         return out
