@@ -103,3 +103,36 @@ def test_every_fmu_has_a_default_experiment_and_its_parameters_declared_ranges(f
                 else:
                     assert got is None, (name, p.name, attr)     # a bound naming another parameter
         assert checked >= 4, name
+
+
+def test_every_choice_of_every_fmu_is_an_integer_code_that_any_importer_sets(fmu):
+    """fmpy's SSP runner sets no String: every parameter that chooses among names is an Integer whose
+    description gives each code, in every FMU that declares it (the body FMUs' waves_* copies too); only
+    free text (tables, records) stays a String. Set through plain fmpy, the code chooses the sea."""
+    from fmpy import read_model_description
+
+    from fmus.common.parameters import choice_codes, declared
+    from fmus.hull.fmu_modes import HULL_MODES
+    from fmus.waves.sea_parameters import SEA_PARAMETERS
+    groups = {"hull": [(declared(HullProperties, fmi_only=True), ""), (HULL_MODES, ""), (SEA_PARAMETERS, "waves_")],
+              "beam": [(declared(TendonProperties, fmi_only=True), ""), (SEA_PARAMETERS, "waves_")],
+              "waves": [(SEA_PARAMETERS, "")]}
+    free_text = {"current_table", "spectrum_table", "elevation_series"}
+    for name, decls in groups.items():
+        by_name = {v.name: v for v in read_model_description(fmu(name)).modelVariables}
+        strings = {v.name for v in by_name.values() if v.type == "String"}
+        assert strings == {p + t for _, p in decls for t in free_text if p + t in by_name}, name
+        choices = [(prefix + p.name, p) for ps, prefix in decls for p in ps if p.choices]
+        assert choices, name
+        for var, p in choices:
+            v = by_name[var]
+            assert (v.type, int(v.start), int(v.min), int(v.max)) == ("Integer", p.choices.index(p.default), 0,
+                                                                       len(p.choices) - 1), var
+            assert choice_codes(p) in v.description, var
+    # the JONSWAP code through fmpy alone gives the JONSWAP sea of the physics
+    r = run(fmu("waves"), "waves_stations.csv", 20.0, 0.1, ["eta"],
+            start={"Hs": 6.0, "Tp": 10.0, "spectrum": 1, "seed": 3})
+    wf = WaveField(make_spectrum("jonswap", 6.0, 10.0, 3.3), n_components=200, omega_max=2 * math.pi,
+                   depth=500.0, seed=3, ramp_time=0.0)
+    t = r["time"][10:]
+    np.testing.assert_allclose(r["eta"][10:], wf.elevation(0.0, t), rtol=1e-9, atol=1e-9)

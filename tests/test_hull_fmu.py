@@ -7,11 +7,14 @@ from fmpy.validation import validate_fmu
 
 from fmus.hull.column_loads import StripKinematics
 from fmus.hull.equilibrium import stable_equilibrium
+from fmus.hull.fmu_modes import HINGE_MODE, PITCH_MODE
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
 from fmus.hull.properties import HullProperties
 from orchestrator.engine.slave import FmuError, Slave
 
 CASE2 = dict(mass=4.53e6, inertia_cm=1.71e6)
+# the FMU takes a choice as its Integer code, as any importer sets it
+FIXED, GIVEN = HINGE_MODE.code_of("fixed"), PITCH_MODE.code_of("given")
 
 
 def strip_names(n, field):
@@ -28,7 +31,7 @@ def test_validate_and_units(built_fmus):
 
 def test_case2_starts_at_its_tilted_equilibrium(built_fmus):
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(0.0, dict(CASE2, hinge_mode="fixed"))
+        s.initialize(0.0, dict(CASE2, hinge_mode=FIXED))
         out = s.get(["pitch", "tension_demand", "buoyancy"])
         e = stable_equilibrium(HullProperties(**CASE2), 470.0)
         assert out["pitch"] == pytest.approx(e.pitch, abs=1e-12)
@@ -57,7 +60,7 @@ def drive(s, n, steps, h=0.05, k0=0):
 def test_fmu_matches_physics_with_fixed_hinge(built_fmus, build_config):
     n = build_config.hull_strips
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(0.0, dict(hinge_mode="fixed", initial_pitch_mode="given", initial_pitch=0.01))
+        s.initialize(0.0, dict(hinge_mode=FIXED, initial_pitch_mode=GIVEN, initial_pitch=0.01))
         rows = drive(s, n, 40)
     ref = RigidHull(HullProperties(n_strips=n), 470.0, 0.0, 0.01, hinge="fixed")
     du_prev = None
@@ -79,7 +82,7 @@ def test_state_saved_stepped_restored_stepped_is_identical(built_fmus, build_con
     n = build_config.hull_strips
     with Slave(built_fmus["hull"], "hull") as s:
         # Case 2: heavy enough to move as a free body for a few steps under a held hinge force
-        s.initialize(0.0, dict(CASE2, hinge_mode=mode))
+        s.initialize(0.0, dict(CASE2, hinge_mode=HINGE_MODE.code_of(mode)))
         s.set(dict(hinge_fx=s.get(["tension_demand"])["tension_demand"]))
         drive(s, n, 5)
         st = s.get_state()
@@ -96,7 +99,7 @@ def test_broken_assumption_discards_with_message(built_fmus):
     face; by default the hull goes on, its top_wet output on, and the buoyancy capped at the whole
     (scaled) volume."""
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(0.0, dict(hinge_mode="fixed", stop_on_submergence=True))
+        s.initialize(0.0, dict(hinge_mode=FIXED, stop_on_submergence=True))
         s.do_step(0.0, 0.05)
         s.set(dict(eta=25.0))
         with pytest.raises(FmuError) as err:
@@ -104,7 +107,7 @@ def test_broken_assumption_discards_with_message(built_fmus):
         assert err.value.status == "DISCARD"
         assert "hull top under water" in str(err.value) and "t = 0.05 s" in str(err.value)
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(0.0, dict(hinge_mode="fixed"))
+        s.initialize(0.0, dict(hinge_mode=FIXED))
         s.do_step(0.0, 0.05)
         assert s.get(["top_wet", "bottom_dry"]) == {"top_wet": 0.0, "bottom_dry": 0.0}
         s.set(dict(eta=25.0))
@@ -116,7 +119,7 @@ def test_broken_assumption_discards_with_message(built_fmus):
 
 @pytest.mark.parametrize("params,name", [(dict(volume_factor=-1.0), "volume_factor"),
                                          (dict(mass=0.0), "mass"),
-                                         (dict(initial_pitch_mode="tilted"), "initial_pitch_mode")])
+                                         (dict(initial_pitch_mode=7), "initial_pitch_mode")])
 def test_bad_parameters_refused(built_fmus, params, name):
     s = Slave(built_fmus["hull"], "hull_bad")
     try:
@@ -132,7 +135,7 @@ def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
     hull FMU's own sea: its buoyancy output is the hydrostatics at the elevation there (and differs
     from the one at y = 0 by more than rounding), and the waves FMU gives the same elevation at hull_y."""
     from fmus.hull.hydrostatics import hydrostatics, waterline_surge
-    from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field
+    from fmus.waves.sea_parameters import SEA_PARAMETERS, make_wave_field, sea_fmi_values
     sea = {p.name: p.default for p in SEA_PARAMETERS}
     sea.update(Hs=9.0, ramp_time=0.0, seed=3)
     field = make_wave_field(sea)
@@ -140,8 +143,8 @@ def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
     e = stable_equilibrium(props, 470.0)
     t = 37.0
     with Slave(built_fmus["hull"], "hull") as s:
-        s.initialize(t, dict(CASE2, hinge_mode="fixed", initial_surge=20.0, local_waves=True,
-                             **{"waves_" + k: v for k, v in sea.items()}))
+        s.initialize(t, dict(CASE2, hinge_mode=FIXED, initial_surge=20.0, local_waves=True,
+                             **{"waves_" + k: v for k, v in sea_fmi_values(sea).items()}))
         s.do_step(t, 1e-9)
         out = s.get(["waterline_y", "buoyancy", "pitch", "hinge_x", "hinge_y"])
     y_wl = waterline_surge(500.0, out["hinge_x"], out["hinge_y"], out["pitch"])
@@ -154,7 +157,7 @@ def test_buoyancy_takes_the_elevation_at_the_hulls_waterline(built_fmus):
     assert out["buoyancy"] == pytest.approx(at_hull, rel=1e-9)
     assert abs(out["buoyancy"] - at_origin) > 1e3 * abs(at_hull) * 1e-9
     with Slave(built_fmus["waves"], "waves") as w:
-        w.initialize(0.0, {**sea, "hull_y": y_wl})
+        w.initialize(0.0, {**sea_fmi_values(sea), "hull_y": y_wl})
         w.do_step(0.0, t)
         assert w.get(["eta_hull"])["eta_hull"] == pytest.approx(float(field.elevation(y_wl, t)), abs=1e-12)
         assert w.get(["eta"])["eta"] == pytest.approx(float(field.elevation(0.0, t)), abs=1e-12)
@@ -168,5 +171,5 @@ def test_lateral_mass_is_the_hull_mass_plus_the_columns_added_mass(built_fmus):
     L = 30.0 / math.cos(e.pitch)
     for ca, want in ((0, 4.53e6 + props.added_mass_per_length * L * math.cos(e.pitch) ** 2), (3, 4.53e6)):
         with Slave(built_fmus["hull"], "hull") as s:
-            s.initialize(0.0, dict(CASE2, hinge_mode="fixed", added_mass=ca))
+            s.initialize(0.0, dict(CASE2, hinge_mode=FIXED, added_mass=ca))
             assert s.get(["lateral_mass"])["lateral_mass"] == pytest.approx(want, rel=1e-9)

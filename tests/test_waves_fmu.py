@@ -77,7 +77,7 @@ def test_calm_water(waves, build_config):
     (dict(n_components=0), "n_components"),
     (dict(omega_max=0.2), "omega_max"),
     (dict(depth=-10.0), "depth"),
-    (dict(stretching="upward"), "stretching"),
+    (dict(stretching=3), "stretching"),
 ])
 def test_bad_parameters_refused_with_message(built_fmus, params, name):
     s = Slave(built_fmus["waves"], "waves_bad")

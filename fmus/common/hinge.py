@@ -19,10 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["StepCompliance", "HINGE_FORCE", "HINGE_STATE", "HINGE_END_STATE", "COMPLIANCE_POSITION",
+__all__ = ["StepCompliance", "HINGE_MODES", "HINGE_FORCE", "HINGE_STATE", "HINGE_END_STATE", "COMPLIANCE_POSITION",
            "COMPLIANCE_VELOCITY", "COMPLIANCE", "IMPEDANCE", "REACTION"]
 
 _AXES = ("x", "y")
+
+# the hull FMU's hinge_mode, an FMI Integer: the index here (fmus/hull/fmu_modes.py)
+HINGE_MODES = ("prescribed", "free", "fixed")
 
 # the force of the hull on the tendon top [N]
 HINGE_FORCE = ("hinge_fx", "hinge_fy")

@@ -8,6 +8,11 @@ declares each field with :func:`param`; from that one declaration come
 - the scenario's keys, defaults and checks (``orchestrator/app/scenario.py``);
 - the monolithic reference's inputs (the same dataclass, from the scenario).
 
+A parameter with ``choices`` (a name among a few) is an FMI Integer, its code the name's index in
+``choices`` (0, 1, ...): every importer can set an Integer, where fmpy's SSP runner sets no String.
+The physics takes either the name or the code (:meth:`Parameter.name_of`); a master sets the code
+(:func:`fmi_values`).
+
 A bound may name another field (``hi="outer_diameter"``): the inner
 diameter is below the outer one, whatever the outer one is.
 """
@@ -18,7 +23,8 @@ from dataclasses import dataclass, field, fields
 
 from fmus.common.checks import check_choice, check_int, check_range
 
-__all__ = ["Parameter", "param", "declared", "check_declared", "declare_on", "defaults"]
+__all__ = ["Parameter", "param", "declared", "check_declared", "declare_on", "defaults", "fmi_values",
+           "choice_codes"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,16 @@ class Parameter:
         if self.choices is not None:
             return check_choice(name, value, self.choices)
         return value
+
+    def name_of(self, value) -> str:
+        """The choice ``value`` names, given by its name or by its Integer code (the FMU's form)."""
+        if isinstance(value, str):
+            return check_choice(self.name, value, self.choices)
+        return self.choices[check_int(self.name, value, 0, len(self.choices) - 1)]
+
+    def code_of(self, value) -> int:
+        """The Integer code (the index in ``choices``) of a choice given by name or code."""
+        return self.choices.index(self.name_of(value))
 
     def describe(self) -> str:
         """The allowed range in words, for documentation."""
@@ -94,16 +110,40 @@ def defaults(cls, fmi_only: bool = True) -> dict:
 
 
 def check_declared(obj) -> None:
-    """Check every declared parameter of ``obj``, in field order (``__post_init__``)."""
+    """Check every declared parameter of ``obj``, in field order (``__post_init__``); a choice given by
+    its Integer code (as an FMU holds it) is replaced by its name first (``obj`` may be frozen)."""
+    for p in declared(obj):
+        if p.choices is not None:
+            object.__setattr__(obj, p.name, p.name_of(getattr(obj, p.name)))
     values = {f.name: getattr(obj, f.name) for f in fields(obj)}
     for p in declared(obj):
         p.check(values[p.name], values)
+
+
+def choice_codes(p: Parameter) -> str:
+    """The codes of a choice parameter in words: "0 median, 1 upper"."""
+    return ", ".join(f"{i} {c}" for i, c in enumerate(p.choices))
+
+
+def fmi_values(parameters, values: dict, prefix: str = "") -> dict:
+    """``values`` as an FMU takes them: each choice among ``parameters`` (named ``prefix + name``) as its
+    Integer code, every other value as given."""
+    out = dict(values)
+    for p in parameters:
+        if p.choices is not None and prefix + p.name in out:
+            out[prefix + p.name] = p.code_of(out[prefix + p.name])
+    return out
 
 
 def declare_on(slave, parameters, prefix: str = "", what: str = "") -> None:
     """Declare ``parameters`` on an FMU adapter (``TlpSlave.parameter``), named ``prefix + name``,
     with their defaults, units and descriptions (and the range, in the description)."""
     for p in parameters:
+        if p.choices is not None:
+            slave.parameter(prefix + p.name, p.code_of(p.default), p.unit,
+                            what + p.description + f"; an Integer code: {choice_codes(p)}", int,
+                            lo=0, hi=len(p.choices) - 1)
+            continue
         rng = p.describe()
         slave.parameter(prefix + p.name, p.default, p.unit,
                         what + p.description + (f"; allowed {rng}" if rng else ""), p.kind, lo=p.lo, hi=p.hi)

@@ -4,25 +4,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from fmus.common.checks import ParameterError, check_int
+from fmus.common.checks import ParameterError
 from fmus.common.parameters import check_declared, param
 
-__all__ = ["HullProperties", "ADDED_MASS_READINGS", "RETIRED_KEYS", "added_mass_code"]
+__all__ = ["HullProperties", "ADDED_MASS_READINGS", "RETIRED_KEYS"]
 
 ADDED_MASS_READINGS = ("strip", "lumped", "scaled", "none")
 """The readings of the hull's added mass (``HullProperties.added_mass``)."""
-
-
-
-def added_mass_code(value) -> int:
-    """The Integer code (0 strip, 1 lumped, 2 scaled, 3 none) of a reading given by name or code."""
-    if isinstance(value, str):
-        if value not in ADDED_MASS_READINGS:
-            raise ParameterError("added_mass", value, "one of " + ", ".join(map(repr, ADDED_MASS_READINGS)),
-                                 problem="is not a known reading")
-        return ADDED_MASS_READINGS.index(value)
-    return check_int("added_mass", value, 0, len(ADDED_MASS_READINGS) - 1)
-
 
 RETIRED_KEYS = {
     "CA_body": "hull.CA_body was replaced by hull.added_mass (the coefficient is CM - 1; CA_body = 0 is "
@@ -101,9 +89,6 @@ class HullProperties:
     hht_alpha: float = param(-0.05, "", "HHT-alpha of the integrator, in [-1/3, 0]", -1.0 / 3.0, 0.0)
 
     def __post_init__(self):
-        # the FMU takes the reading as its Integer code (every FMI importer can set an Integer)
-        if isinstance(self.added_mass, int) and not isinstance(self.added_mass, bool):
-            object.__setattr__(self, "added_mass", ADDED_MASS_READINGS[added_mass_code(self.added_mass)])
         check_declared(self)
         if self.added_mass != "none" and self.CM < 1.0:
             raise ParameterError("CM", self.CM, f">= 1 with added_mass = {self.added_mass!r} (the added-mass "

@@ -13,7 +13,7 @@ from time import perf_counter
 import numpy as np
 from pythonfmu import Fmi2Causality
 
-from fmus.common.checks import ParameterError, check_choice
+from fmus.common.checks import ParameterError
 from fmus.common.fluid_kinematics import FLUID_FIELDS
 from fmus.common.fmi_adapter import TlpSlave
 from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, IMPEDANCE
@@ -23,6 +23,7 @@ from fmus.hull.column_loads import StripKinematics, strip_positions
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import BOTTOM_DRY, TOP_WET, check_submergence, waterline_surge
 from fmus.hull.pitch_dynamics import RigidHull, SeaAtHull
+from fmus.hull.fmu_modes import HINGE_MODE, HULL_MODES, PITCH_MODE
 from fmus.hull.properties import HullProperties
 from fmus.waves.sea_parameters import declare_sea_parameters, make_wave_field, sea_values
 
@@ -45,25 +46,16 @@ class TlpHull(TlpSlave):
         C = Fmi2Causality
         self.declare_input_hold()
         self.declare_timing()
-        declare_on(self, [p for p in declared(HullProperties, fmi_only=True) if p.name != "added_mass"])
-        # an Integer, which every importer can set (fmpy's SSP runner sets no String)
-        self.parameter("added_mass", 0, "", "How the column's added mass (CM - 1) and Morison inertia enter: 0 strip "
-                       "(the full section along the wet column, the default), 1 lumped (at the centre of mass, the "
-                       "paper's M-bar), 2 scaled (strip times volume_factor), 3 none; allowed [0, 3]", int, lo=0, hi=3)
+        declare_on(self, declared(HullProperties, fmi_only=True))
         self.parameter("initial_hinge_height", 470.0, "m", "Initial hinge height above the sea floor")
         self.parameter("initial_surge", 0.0, "m", "Initial hinge surge")
         self.parameter("initial_pitch", 0.0, "rad", "Initial pitch (with initial_pitch_mode = given)")
-        self.parameter("initial_pitch_mode", "equilibrium", "",
-                       "equilibrium: the stable static pitch about the initial hinge; given: initial_pitch", str)
-        self.parameter("hinge_mode", "prescribed", "",
-                       "prescribed (default): hinge end state in, step-average reaction and impedance out; "
-                       "free: hinge force in, hinge motion out; fixed: hinge held, reaction out", str)
+        declare_on(self, HULL_MODES)
         self.parameter("lateral_force_input", False, "", "The hinge height follows hinge_x_end and hinge_vx_end "
                        "(the tendon's, whose length sets it) and the lateral force hinge_fy is held; surge and "
                        "pitch are integrated; reaction_fx is the step-average tension. The partner of a tendon "
-                       "with top_motion_input, the explicit pairing that is stable for a heavy hull. A Boolean, "
-                       "so that importers that cannot set Strings can choose it; hinge_mode must then keep "
-                       "its default", bool)
+                       "with top_motion_input, the explicit pairing that is stable for a heavy hull; hinge_mode "
+                       "must then keep its default", bool)
         self.parameter("extrapolate_inputs", False, "", "With lateral_force_input: read hinge_fy as the tendon's "
                        "average over the last step and carry it one step on along its backward difference "
                        "(for a generic fixed-step master's explicit exchange); else it is held", bool)
@@ -223,19 +215,19 @@ class TlpHull(TlpSlave):
 
     def _build(self):
         props = self._props()
-        mode = check_choice("initial_pitch_mode", self.initial_pitch_mode, ("equilibrium", "given"))
-        check_choice("hinge_mode", self.hinge_mode, ("free", "fixed", "prescribed"))
-        if self.lateral_force_input and self.hinge_mode != "prescribed":
+        mode = PITCH_MODE.name_of(self.initial_pitch_mode)
+        hinge_mode = HINGE_MODE.name_of(self.hinge_mode)
+        if self.lateral_force_input and hinge_mode != "prescribed":
             raise ParameterError(f"lateral_force_input = true chooses the hinge mode itself: hinge_mode must keep "
-                                 f"its default 'prescribed', not {self.hinge_mode!r}")
+                                 f"its default 0 (prescribed), not {self.hinge_mode!r} ({hinge_mode})")
         pitch = self.initial_pitch
         if mode == "equilibrium":
             pitch = stable_equilibrium(props, self.initial_hinge_height, self.eta).pitch
         self.model = RigidHull(props, self.initial_hinge_height, self.initial_surge, pitch,
-                               "mixed" if self.lateral_force_input else self.hinge_mode)
+                               "mixed" if self.lateral_force_input else hinge_mode)
         check_submergence(props, self.model.hydrostatics(self.eta), pitch, 0.0)
         self._own_sea = make_wave_field(sea_values(self, "waves_")) if self.local_waves else None
-        if self.hinge_mode != "free":
+        if hinge_mode != "free":
             # at rest the hinge takes what the hull's forces leave: the reaction output starts
             # consistent (a fixed-step master hands it to the tendon before the first step)
             m = self.model

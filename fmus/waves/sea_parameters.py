@@ -11,12 +11,13 @@ import math
 import numpy as np
 
 from fmus.common.checks import ParameterError
-from fmus.common.parameters import Parameter, declare_on
+from fmus.common.parameters import Parameter, declare_on, fmi_values
 from fmus.waves.current import MAX_CURRENT_SPEED, CurrentProfile, profile_code
 from fmus.waves.spectra import TabulatedSpectrum, parse_pairs
 from fmus.waves.wave_field import WaveField, make_spectrum, regular_wave, wave_from_series
 
-__all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters", "applied_sea"]
+__all__ = ["SEA_PARAMETERS", "make_wave_field", "declare_sea_parameters", "applied_sea", "sea_values",
+           "sea_fmi_values"]
 
 SEA_STATES = ("pierson-moskowitz", "jonswap", "regular", "table", "series")
 
@@ -62,8 +63,8 @@ user could mean; a seed fits the 32-bit FMI Integer that carries it)."""
 
 
 def make_wave_field(values: dict) -> WaveField:
-    """The sea of ``values`` (a mapping with every name of ``SEA_PARAMETERS``)."""
-    v = values
+    """The sea of ``values`` (a mapping with every name of ``SEA_PARAMETERS``; a choice by name or code)."""
+    v = {**values, **{p.name: p.name_of(values[p.name]) for p in SEA_PARAMETERS if p.choices}}
     for p in SEA_PARAMETERS:
         p.check(v[p.name])
     current = CurrentProfile(v["current_profile"], v["current_speed"], v["current_bottom_speed"],
@@ -177,5 +178,11 @@ def declare_sea_parameters(slave, prefix: str = "", what: str = ""):
 
 
 def sea_values(slave, prefix: str = "") -> dict:
-    """The sea parameters of an adapter, by their unprefixed names."""
-    return {p.name: getattr(slave, prefix + p.name) for p in SEA_PARAMETERS}
+    """The sea parameters of an adapter, by their unprefixed names, each choice by its name."""
+    return {p.name: p.name_of(getattr(slave, prefix + p.name)) if p.choices else getattr(slave, prefix + p.name)
+            for p in SEA_PARAMETERS}
+
+
+def sea_fmi_values(values: dict, prefix: str = "") -> dict:
+    """A sea's values (named ``prefix + name``) as an FMU takes them: each choice as its Integer code."""
+    return fmi_values(SEA_PARAMETERS, values, prefix)

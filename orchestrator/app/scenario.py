@@ -19,13 +19,13 @@ from importlib import resources
 from pathlib import Path
 
 from fmus.common.checks import ModelAssumptionError, ParameterError, check_range
-from fmus.common.parameters import declared
-from fmus.hull.properties import RETIRED_KEYS as RETIRED_HULL_KEYS, HullProperties, added_mass_code
+from fmus.common.parameters import declared, fmi_values
+from fmus.hull.properties import RETIRED_KEYS as RETIRED_HULL_KEYS, HullProperties
 from fmus.tendon.properties import SpringProperties, TendonProperties
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import check_submergence, hydrostatics
 from fmus.waves.current import profile_code
-from fmus.waves.sea_parameters import make_wave_field
+from fmus.waves.sea_parameters import make_wave_field, sea_fmi_values
 from orchestrator.app import schema
 from orchestrator.app.schema import ENVIRONMENT_KEYS
 from orchestrator.app.schema import FORCING, TENDON_MODELS, WAVE_EVALUATION  # noqa: F401 - re-exported
@@ -134,11 +134,9 @@ class Scenario:
         return {k: env[k] if k in ENVIRONMENT_KEYS else d[k] for k in keys}
 
     def hull_parameters(self) -> dict:
-        """The hull FMU's parameters: the scenario's [hull] and [environment], the added-mass reading as its
-        Integer code."""
-        out = self._with_environment("hull", _HULL_KEYS)
-        out["added_mass"] = added_mass_code(out["added_mass"])
-        return out
+        """The hull FMU's parameters: the scenario's [hull] and [environment], each choice (the added-mass
+        reading, the strip rule) as its Integer code."""
+        return fmi_values(declared(HullProperties), self._with_environment("hull", _HULL_KEYS))
 
     def tendon_parameters(self) -> dict:
         t = self.data["tendon"]
@@ -164,6 +162,11 @@ class Scenario:
         if self.data["run"]["forcing"] == "none":
             w["Hs"] = 0.0
         return w
+
+    def waves_fmu_parameters(self) -> dict:
+        """:meth:`waves_parameters` as the FMUs take them: each choice (spectrum, stretching, frequency
+        rule) as its Integer code."""
+        return sea_fmi_values(self.waves_parameters())
 
 
 def _validate(d: dict, origin: str) -> Scenario:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, IMPEDANCE
+from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCITY, HINGE_MODES, IMPEDANCE
 
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
@@ -19,11 +19,12 @@ from orchestrator.engine.system import SystemSizes
 __all__ = ["static_state", "static_tension", "rest_state", "initialise_system", "explicit_loop_gains"]
 
 
-def _hull_parameters(sc) -> dict:
+def _hull_parameters(sc, hinge_mode: str = "prescribed") -> dict:
+    """The hull FMU's parameters of ``sc``, in ``hinge_mode`` (by name; the FMU takes its code)."""
     hp = sc.hull_parameters()
     for k in ("stop_on_submergence",):
         hp[k] = bool(hp[k])
-    return hp
+    return {**hp, "hinge_mode": HINGE_MODES.index(hinge_mode)}
 
 
 def static_state(hull_fmu, sc, height: float) -> tuple[float, float]:
@@ -32,7 +33,7 @@ def static_state(hull_fmu, sc, height: float) -> tuple[float, float]:
     equilibrium."""
     probe = Slave(hull_fmu, "hull_equilibrium")
     try:
-        probe.initialize(0.0, {**_hull_parameters(sc), "initial_hinge_height": height, "hinge_mode": "fixed"})
+        probe.initialize(0.0, {**_hull_parameters(sc, "fixed"), "initial_hinge_height": height})
         out = probe.get(["tension_demand", "lateral_mass"])
         return out["tension_demand"], out["lateral_mass"]
     finally:
@@ -92,7 +93,7 @@ def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
                      + [[c[n] for n, i, j, _ in COMPLIANCE_VELOCITY if i == r] for r in range(2)])
         c_tendon = abs(c["dy_dfy"])
     with Slave(paths["hull"], "hull_gain") as h:
-        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "prescribed"},
+        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"]},
                      inputs={"hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
                              "hinge_vx_end": 0.0, "hinge_vy_end": 0.0})
         h.do_step(0.0, step)
@@ -101,7 +102,8 @@ def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
         for n, i, j, _ in IMPEDANCE:
             Z[i, j] = z[n]
     with Slave(paths["hull"], "hull_gain_free") as h:
-        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"], "hinge_mode": "free"},
+        h.initialize(0.0, {**hp, **extra, "initial_hinge_height": top["hinge_x"],
+                           "hinge_mode": HINGE_MODES.index("free")},
                      inputs={"hinge_fx": tension, "hinge_fy": 0.0})
         h.do_step(0.0, step)
         c_hull = abs(h.get(["dy_dfy"])["dy_dfy"])
@@ -124,11 +126,11 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
     tendon_pairing = {"top_motion_input": True, "extrapolate_inputs": True} if tendon_motion else {}
     if tendon_motion:
         hull_mode = "prescribed"
-    sea = {"waves_" + k: v for k, v in sc.waves_parameters().items()}
+    sea = {"waves_" + k: v for k, v in sc.waves_fmu_parameters().items()}
     sea_hull = {"local_waves": True, **sea} if local["hull"] else {}
     sea_tendon = {"local_waves": True, "waves_displaced": bool(run["displaced_kinematics"]), **sea} \
         if local["tendon"] else {}
-    hp = _hull_parameters(sc)
+    hp = _hull_parameters(sc, hull_mode)
     hull, tendon, waves = slaves["hull"], slaves["tendon"], slaves["waves"]
     T0 = tension
     # with an initial offset the top sits lower (the setdown), so the tension is taken again there: the
@@ -148,7 +150,7 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
     top = tendon.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy", "reaction_fy"])
     # the hull on the tendon's top, at its pitch equilibrium there
     hull.initialize(0.0, {**hp, "initial_hinge_height": top["hinge_x"], "initial_surge": top["hinge_y"],
-                          "hinge_mode": hull_mode, **extra, **sea_hull, **hull_pairing},
+                          **extra, **sea_hull, **hull_pairing},
                     inputs={"hinge_fx": T0, "hinge_x_end": top["hinge_x"], "hinge_y_end": top["hinge_y"],
                             "hinge_vx_end": top["hinge_vx"], "hinge_vy_end": top["hinge_vy"],
                             **({"hinge_fy": top["reaction_fy"]} if tendon_motion else {})})
@@ -164,7 +166,7 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
     for k in range(1, NH + 1):
         station[f"station[{NT + k}].x"] = hs[f"strip[{k}].x"]
         station[f"station[{NT + k}].y"] = hs[f"strip[{k}].y"]
-    waves.initialize(0.0, {**sc.waves_parameters(), **extra,
+    waves.initialize(0.0, {**sc.waves_fmu_parameters(), **extra,
                            **({"extrapolate_inputs": True} if tendon_motion else {})}, inputs=station)
     # the tendon's pull at rest: with an initial offset it holds the top back (its static lateral force)
     return np.array([T0, top["reaction_fy"]])

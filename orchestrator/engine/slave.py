@@ -185,6 +185,10 @@ class Slave:
             v = self.variables.get(name)
             if v is None:
                 raise KeyError(f"FMU '{self.name}' ({self.path.name}) has no variable {name!r}")
+            if isinstance(value, str) and v.type != "String":
+                raise TypeError(f"FMU '{self.name}' ({self.path.name}): {name} is an {v.type}, not a String, "
+                                f"so {value!r} cannot be set" + (" (a choice is set by its Integer code, given "
+                                "in the variable's description)" if v.type == "Integer" else ""))
             refs, vals = groups.setdefault(v.type, ([], []))
             refs.append(v.valueReference)
             vals.append(value)

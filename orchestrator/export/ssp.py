@@ -138,7 +138,8 @@ def export_ssp(sc, out: Path, fmu_dir, step: float = 0.005, stop_time: float | N
             v = tables[comp][var]
             if v.type == "String" and not ssv_strings and str(val) != str(v.start):
                 raise ValueError(f"{comp}.{var} = {val!r} differs from the FMU's default {v.start!r}, and "
-                                 "fmpy's SSP runner cannot set String variables: change the FMU's default")
+                                 "fmpy's SSP runner cannot set String variables: export it with export-osp "
+                                 "for libcosim, which sets them, or leave that free-text key empty")
             if v.type == "Boolean" and not bool(val) and str(v.start).lower() not in ("false", "0"):
                 raise ValueError(f"{comp}.{var} = false differs from the FMU's default {v.start!r}, and "
                                  "fmpy's SSP runner sets every Boolean of a parameter set to true: change "
