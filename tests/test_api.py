@@ -17,14 +17,15 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def sea(fmu_dir, tmp_path_factory):
     out = tmp_path_factory.mktemp("api") / "sea"
-    return tlp.run("case1", out, fmu_dir=fmu_dir, run={"duration": 20.0, "shape_interval": 1.0})
+    # 20 s past the sea's 20 s ramp, where the fatigue count begins
+    return tlp.run("case1", out, fmu_dir=fmu_dir, run={"duration": 40.0, "shape_interval": 1.0})
 
 
 def test_a_run_gives_its_series_as_a_dataframe_and_a_dataset_with_units(sea):
     import xarray as xr
-    assert sea.status == "completed" and sea.end_time_s == pytest.approx(20.0)
+    assert sea.status == "completed" and sea.end_time_s == pytest.approx(40.0)
     ts = sea.timeseries
-    assert ts.index.name == "time_s" and ts.index[-1] == pytest.approx(20.0)
+    assert ts.index.name == "time_s" and ts.index[-1] == pytest.approx(40.0)
     assert {"hull_surge_m", "top_tension_N", "eta_m", "tendon_surge_282m_m"} <= set(ts.columns)
     ds = xr.open_dataset(sea.folder / "results.nc")
     assert ds.hull_surge_m.units == "m" and ds.top_tension_N.units == "N" and ds.hull_pitch_rad.units == "rad"
@@ -109,6 +110,17 @@ def test_the_dataset_carries_the_loads_along_the_tendon_and_their_fatigue(sea):
     assert np.all(ds.tendon_bending_moment_Nm.isel(node=-1).values == 0.0)        # the pinned top
     assert np.all(ds.tendon_bending_moment_max_Nm.values >= ds.tendon_bending_moment_Nm.max("shape_time_s").values)
     assert ds.attrs["fatigue_axial_damage_per_year"] > 0 and np.all(ds.tendon_fatigue_damage_per_year.values > 0)
+    # one fatigue count: run.json's and results.nc's are the same numbers, over the same window (past
+    # the ramp), and the per-node count at the pinned top (no bending) is the axial one of its snapshots
+    from orchestrator.analysis.fatigue import miner_damage
+    fat = sea.run_json["fatigue"]
+    assert fat["from_s"] == ds.attrs["fatigue_from_s"] == pytest.approx(sc["waves"]["ramp_time"])
+    assert fat["damage_per_year"] == ds.attrs["fatigue_axial_damage_per_year"]
+    assert fat["life_years"] == ds.attrs["fatigue_axial_life_years"]
+    past = at.time_s.values >= fat["from_s"]
+    top = miner_damage(at.top_tension_N.values[past] / TendonProperties().steel_area,
+                       float(at.time_s.values[past][-1] - at.time_s.values[past][0]))
+    assert float(ds.tendon_fatigue_damage_per_year.isel(node=-1)) == pytest.approx(top["damage_per_year"], rel=1e-9)
 
 
 def test_a_regular_wave_reaches_the_run_through_the_fmus(fmu_dir, tmp_path):

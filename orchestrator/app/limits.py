@@ -13,7 +13,7 @@ from __future__ import annotations
 from fmus.hull.equilibrium import stable_equilibrium
 from fmus.hull.hydrostatics import hydrostatics
 
-__all__ = ["static_top_tension", "mean_axial_stress", "physical_limit_warnings", "fatigue_life"]
+__all__ = ["static_top_tension", "mean_axial_stress", "physical_limit_warnings", "fatigue_start", "fatigue_life"]
 
 
 def static_top_tension(sc) -> float:
@@ -48,18 +48,29 @@ def physical_limit_warnings(sc) -> list[str]:
     return out
 
 
-def fatigue_life(sc, t, tension) -> dict | None:
-    """Miner's damage rate [1/year] of the top tension's axial stress over ``t`` [s] past the sea's ramp,
-    the life it gives [years], and the S-N curve's name; None for the spring or a record too short."""
+def fatigue_start(sc) -> float:
+    """Where a run's fatigue count begins [s]: the end of the sea's ramp (0 in free vibration). The one
+    window of run.json's ``fatigue``, of results.nc's axial and per-node damage, and the start of an
+    ensemble's (which cuts its start-up transient later still, ``start``)."""
+    return 0.0 if sc["run"]["forcing"] == "none" else float(sc["waves"]["ramp_time"])
+
+
+def fatigue_life(sc, t, tension, start: float | None = None) -> dict | None:
+    """Miner's damage of the top tension's axial stress T / A_steel (the tendon's section, whichever
+    tendon model carried the tension) over ``t`` >= ``start`` [s] (default :func:`fatigue_start`): the
+    damage, its rate [1/year], the life it gives [years], the equivalent stress range [MPa], the window
+    and the S-N curve's name; None for a record too short or not finite there. The axial stress is the
+    same at every height (the net buoyancy only shifts the mean), so one number holds for the tendon."""
     import numpy as np
 
     from orchestrator.analysis.fatigue import DNV_D_SEAWATER_CP, miner_damage
-    if sc["tendon"]["model"] != "beam":
-        return None
     t, tension = np.asarray(t, float), np.asarray(tension, float)
-    keep = t >= (0.0 if sc["run"]["forcing"] == "none" else float(sc["waves"]["ramp_time"]))
+    keep = t >= (fatigue_start(sc) if start is None else float(start))
     if keep.sum() < 3 or not np.all(np.isfinite(tension[keep])):
         return None
-    d = miner_damage(tension[keep] / sc.beam_properties().steel_area, float(t[keep][-1] - t[keep][0]))
-    return {"damage_per_year": float(d["damage_per_year"]), "life_years": float(d["life_years"]),
-            "sn_curve": DNV_D_SEAWATER_CP.name, "stress": "top tension / steel area, rainflow (ASTM E1049-85)"}
+    window = float(t[keep][-1] - t[keep][0])
+    d = miner_damage(tension[keep] / sc.beam_properties().steel_area, window)
+    return {"damage": float(d["damage"]), "damage_per_year": float(d["damage_per_year"]),
+            "life_years": float(d["life_years"]), "equivalent_range_MPa": float(d["equivalent_range_mpa"]),
+            "from_s": float(t[keep][0]), "window_s": window, "sn_curve": DNV_D_SEAWATER_CP.name,
+            "stress": "top tension / steel area, rainflow (ASTM E1049-85)"}

@@ -150,24 +150,27 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     """The anchor tension, the effective tension and bending moment at every node over time with their
     envelopes (with tendon snapshots), and Miner's fatigue damage (orchestrator.analysis.tendon_loads,
     orchestrator.analysis.fatigue)."""
-    from orchestrator.analysis.fatigue import miner_damage
     from orchestrator.analysis.tendon_loads import bending_moment, effective_tension, envelopes, fibre_damage
+    from orchestrator.app.limits import fatigue_life, fatigue_start
     from orchestrator.app.scenario import scenario_from_data
-    props = scenario_from_data(sc, "run.json").beam_properties()
+    scenario = scenario_from_data(sc, "run.json")
+    props = scenario.beam_properties()
     beam = sc["tendon"]["model"] == "beam"
     q = props.net_buoyancy if beam else 0.0          # the massless spring carries one tension
     top = ts["top_tension_N"].to_numpy(float)
     tt = ts.index.to_numpy(float)
     ds["anchor_tension_N"] = ("time_s", top + q * props.length,
                               {"units": "N", "long_name": "effective tension at the anchor"})
-    duration = float(tt[-1] - tt[0]) if tt.size > 1 else 0.0
-    axial = miner_damage(top / props.steel_area, duration)
     ds.attrs.update({"min_top_tension_N": float(top.min()), "max_anchor_tension_N": float((top + q * props.length).max()),
-                     "tendon_steel_area_m2": float(props.steel_area),
-                     "fatigue_sn_curve": axial["sn_curve"],
-                     "fatigue_axial_damage": axial["damage"], "fatigue_axial_damage_per_year": axial["damage_per_year"],
-                     "fatigue_axial_life_years": axial["life_years"],
-                     "fatigue_axial_equivalent_range_MPa": axial["equivalent_range_mpa"]})
+                     "tendon_steel_area_m2": float(props.steel_area)})
+    # the one fatigue count of run.json (orchestrator/app/limits.py): past the sea's ramp
+    axial = fatigue_life(scenario, tt, top)
+    if axial is not None:
+        ds.attrs.update({"fatigue_sn_curve": axial["sn_curve"], "fatigue_from_s": axial["from_s"],
+                         "fatigue_axial_damage": axial["damage"],
+                         "fatigue_axial_damage_per_year": axial["damage_per_year"],
+                         "fatigue_axial_life_years": axial["life_years"],
+                         "fatigue_axial_equivalent_range_MPa": axial["equivalent_range_MPa"]})
     if shape is None or not beam:
         return
     times, nodes, _, y = shape
@@ -182,14 +185,18 @@ def _add_loads(ds, ts, sc: dict, shape) -> None:
     for name, field, unit in (("tendon_effective_tension", Te, "N"), ("tendon_bending_moment", M, "N m")):
         for k, v in envelopes(field).items():
             ds[f"{name}_{k}_{unit.replace(' ', '')}"] = ("node", v, {"units": unit, "long_name": f"{k} over the snapshots"})
-    span = float(times[-1] - times[0]) if times.size > 1 else 0.0
-    per_node = [fibre_damage(Te[:, j], M[:, j], props.steel_area, props.area_moment, props.outer_diameter / 2, span)
-                for j in range(Te.shape[1])]
+    # the same window as the axial count: the snapshots past the sea's ramp
+    keep = times >= fatigue_start(scenario)
+    span = float(times[keep][-1] - times[keep][0]) if keep.sum() > 1 else 0.0
+    per_node = [fibre_damage(Te[keep, j], M[keep, j], props.steel_area, props.area_moment, props.outer_diameter / 2,
+                             span) for j in range(Te.shape[1])]
     ds["tendon_fatigue_damage_per_year"] = ("node", np.array([d["damage_per_year"] for d in per_node]),
                                             {"units": "1", "long_name": "Miner's damage per year of the worst of "
                                              "the section's two extreme fibres in the plane of bending "
                                              "(DNV-RP-C203 D, seawater with cathodic protection), from the "
-                                             "snapshots: resolve the wave periods with run.shape_interval"})
+                                             "snapshots past the sea's ramp (the window of "
+                                             "fatigue_axial_damage): resolve the wave periods with "
+                                             "run.shape_interval"})
     ds["tendon_fatigue_worst_fibre"] = ("node", np.array([d["worst_side"] for d in per_node]),
                                         {"units": "1", "long_name": "the fibre whose damage is reported: +1 on "
                                          "the +y side (stretched by a positive bending moment), -1 on the -y side"})

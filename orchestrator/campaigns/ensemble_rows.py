@@ -12,6 +12,7 @@ import numpy as np
 
 from orchestrator.analysis.extreme_samples import censored_at_failure, extreme_sample
 from orchestrator.analysis.response_statistics import response_statistics
+from orchestrator.app.limits import fatigue_life
 from orchestrator.engine.outputs import probe_column
 
 __all__ = ["RESPONSES", "APPLIED_SEA_COLUMNS", "SUMMARY_COLUMNS", "EXTREMES", "VALIDATED_METHODS"]
@@ -84,9 +85,12 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                 for name, col, sign, _unit in EXTREMES:
                     row["extremes"][name] = extreme_sample(d[col][sel], dt, float(analysis["block_s"]),
                                                            failed=res.status == "failed", sign=sign)
-                row["tension_fatigue_damage_per_year"] = _axial_damage(sc, d["top_tension_N"][sel], row["window_s"])
-                if math.isfinite(row["tension_fatigue_damage_per_year"]) and row["tension_fatigue_damage_per_year"] > 0:
-                    row["tension_fatigue_life_years"] = 1.0 / row["tension_fatigue_damage_per_year"]
+                # the run's own fatigue count (orchestrator/app/limits.py), over the analysed window
+                fat = fatigue_life(sc, d["time_s"], d["top_tension_N"], start=transient)
+                if fat is not None:
+                    row["tension_fatigue_damage_per_year"] = fat["damage_per_year"]
+                    if fat["damage_per_year"] > 0:
+                        row["tension_fatigue_life_years"] = fat["life_years"]
             elif res.status == "failed":
                 # failed before the cut: each extreme over the window would have passed the value the run
                 # had at its failure, so that value enters as a censored observation (never dropped)
@@ -96,9 +100,3 @@ def _summarise(sc, tag: str, run_dir: Path, res, analysis: dict) -> dict:
                                                                 sign=sign)
     return row
 
-
-def _axial_damage(sc, tension, window_s: float) -> float:
-    """Miner's damage per year of the tendon's axial stress T / A_steel (orchestrator.analysis.fatigue;
-    the same at every height: the net buoyancy only shifts the mean)."""
-    from orchestrator.analysis.fatigue import miner_damage
-    return miner_damage(np.asarray(tension, float) / sc.beam_properties().steel_area, window_s)["damage_per_year"]
