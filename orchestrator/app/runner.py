@@ -206,6 +206,7 @@ def cache_unwritable(folder: Path) -> str:
 
 
 def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
+    from orchestrator.app.warmup import warm_kernels
     cfg = _build.BuildConfig(sc["build"]["tendon_nodes"], sc["build"]["hull_strips"])
     if fmu_dir is not None:
         d = Path(fmu_dir)
@@ -221,7 +222,7 @@ def _run_cosimulation(sc, out, fmu_dir, progress, build_base, log) -> RunResult:
     if cache is not None and (why := cache_unwritable(cache)):
         log(f"warning: {why}: the FMUs compile their physics kernels again in every run (about 20 s each, "
             "several times the time of a short run); set TLP_COSIM_CACHE_DIR to a writable folder")
-    elif not _build.kernels_cached(paths["hull"]):
-        log("compiling the physics kernels of these FMUs (numba; once per version of the sources, about "
-            "20 s; cached in " + str(cache.parent) + ")")
+    else:
+        # before the run, in parallel and with its own progress line: the run's rate is then its own
+        warm_kernels(sc, paths, log=log, progress=progress)
     return CoSimulation(sc, paths, out, progress=progress).run()

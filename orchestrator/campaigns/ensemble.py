@@ -300,6 +300,7 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
 
     from orchestrator.app import build as _build
     from orchestrator.app.runner import check_fmu_files, ensure_fmus, fmu_paths
+    from orchestrator.app.warmup import warm_for
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     for stale in (out / "runs").glob(".*.partial-*"):      # left by an interrupted run: never complete
@@ -316,6 +317,8 @@ def _run_ensemble(realisations: list[Realisation], out: Path, workers: int = 2, 
         check_fmu_files(fmu_paths(Path(fmu_dir), realisations[0].scenario["tendon"]["model"]))
     except (OSError, ValueError) as exc:
         raise SetupError(str(exc)) from None
+    # once here, not in every worker at the same time
+    warm_for([r.scenario for r in realisations[:1]], fmu_dir, log=log)
     # "auto": the workers summarise from the end of the ramp; the cut found in the data replaces it
     auto = transient == "auto"
     transient = float(realisations[0].scenario["waves"]["ramp_time"]) if auto else float(transient)

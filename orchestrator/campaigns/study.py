@@ -181,6 +181,7 @@ def run_study(study: Study, out: Path, jobs: int | None = None, fmu_dirs: dict |
     (longest first). ``fmu_dirs`` maps (tendon_nodes, hull_strips) to a folder of built FMUs."""
     from orchestrator.app import build as _build
     from orchestrator.app.runner import ensure_fmus
+    from orchestrator.app.warmup import warm_for
     out = Path(out)
     jobs = int(jobs or study.settings.get("jobs", 1))
     if jobs < 1:
@@ -190,6 +191,10 @@ def run_study(study: Study, out: Path, jobs: int | None = None, fmu_dirs: dict |
         cfg = (r.scenario["build"]["tendon_nodes"], r.scenario["build"]["hull_strips"])
         if cfg not in fmu_dirs:
             fmu_dirs[cfg] = ensure_fmus(_build.BuildConfig(*cfg), log=log)
+    # once here, not in every worker at the same time
+    for cfg, d in fmu_dirs.items():
+        warm_for([r.scenario for r in study.runs
+                  if (r.scenario["build"]["tendon_nodes"], r.scenario["build"]["hull_strips"]) == cfg], d, log=log)
     order = sorted(study.runs, key=lambda r: -r.duration * (2 if r.tendon == "beam" else 1))
     records: dict[str, RunRecord] = {}
     t0 = time.perf_counter()
