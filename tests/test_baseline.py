@@ -20,7 +20,8 @@ columns, and 1e-9 relative plus 1e-12 absolute for the numbers of JSON files; te
 identical. reproduce-quick.json was recorded again when the statistics' peak frequency of the
 free-vibration runs was made the PSD peak above the decaying mean, as the peaks listed beside it
 (0.01 Hz, the first bin, before; 0.1 Hz now). The SSP files were recorded again when the sea gained
-its spectrum_table and elevation_series parameters (two empty String parameters per sea, nothing else).
+its spectrum_table and elevation_series parameters (two empty String parameters per sea, nothing else),
+and when the sea's choices became Integer codes (the same values, another type).
 Everything was recorded again for the paper's reading of the hull's added mass and the hull whose faces
 cross the surface (tests/data/record_baseline.py says what changed). Each failure names the first
 line, column or key that differs.

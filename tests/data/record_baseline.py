@@ -21,7 +21,9 @@ the SSP files also for the new hull parameters (added_mass an Integer, stop_on_s
 strip_rule, max_pitch 1.4) and the flat SSV without false Booleans (fmpy's SSP runner sets them true).
 The quick reproduction's ``results.json`` was re-recorded when every JSON file became strict JSON: its
 four infinite zero-upcrossing periods (runs that never cross their mean) are null now; nothing else
-changed.
+changed. The SSP files were re-recorded when every choice of the FMUs became an Integer code (the sea's
+spectrum, stretching and frequency_rule, so that fmpy's SSP runner can set a JONSWAP sea); the runs,
+which set the same values through the codes, were unchanged.
 """
 from __future__ import annotations
 
