@@ -114,27 +114,40 @@ def test_modes_command_prints_the_frequencies_and_writes_json(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_spring_cosimulation_of_case2_converges_and_rings_at_its_modes(built_fmus, tmp_path):
-    """The heavy hull on the massless spring: `auto` picks the force/force scheme (docs/coupling.md); the
-    joint converges and the free vibration's PSD peaks sit on the linearised modes within the PSD's
-    resolution (the motion/force Newton left force residuals of 7e7 N here). 1200 s: the pendulum surge
-    is at 0.0058 Hz with the column's added mass, and the peak search starts at 2.5 df."""
+    """The heavy hull on the massless spring, under `auto` (the explicit exchange in which the tendon
+    follows the hull: docs/coupling.md) and under the force/force scheme whose joint converges: the free
+    vibration's PSD peaks sit on the linearised modes within the PSD's resolution in both (the
+    motion/force Newton left force residuals of 7e7 N here), and the two records agree. 1200 s: the
+    pendulum surge is at 0.0058 Hz with the column's added mass, and the peak search starts at 2.5 df."""
     from orchestrator.engine.cosimulation import CoSimulation
     from orchestrator.app.runner import fmu_paths
     T = 1200.0
     sc = load_scenario("case2").with_overrides({
         "tendon": {"model": "spring", "max_substep": 0.05}, "hull": {"max_substep": 0.05},
         "run": {"forcing": "none", "initial_offset": 1.0, "duration": T, "output_interval": 0.1}})
-    res = CoSimulation(sc, fmu_paths(built_fmus["waves"].parent, "spring"), tmp_path / "sp", progress=False).run()
+    paths = fmu_paths(built_fmus["waves"].parent, "spring")
+    res = CoSimulation(sc, paths, tmp_path / "sp", progress=False).run()
     assert res.status == "completed", res.message
-    assert res.diagnostics["coupling_scheme"] == "ijcsa"
-    assert res.diagnostics["max_coupling_residual"] < 1e-6      # m/s
-    d = np.genfromtxt(tmp_path / "sp" / "timeseries.csv", delimiter=",", names=True)
+    assert res.diagnostics["coupling_scheme"] == "explicit-jacobi-tendon-motion"
+    assert res.diagnostics["explicit_loop_gains"]["tendon-motion"] < 1e-3
+    conv = CoSimulation(sc.with_overrides({"run": {"coupling": "ijcsa"}}), paths, tmp_path / "ij", progress=False).run()
+    assert conv.status == "completed" and conv.diagnostics["max_coupling_residual"] < 1e-6      # m/s
     modes = natural_modes(sc)
-    for col, kind in (("hull_surge_m", "surge"), ("hull_pitch_rad", "pitch")):
-        p = welch_psd(d[col], 0.1, T)
-        f = modes.dominant(kind).frequency_hz
-        near = min(peak_frequencies(p, f_min=2.5 * p.df), key=lambda x: abs(x - f))
-        assert abs(near - f) <= p.df, (col, near, f)
+    records = {}
+    for name in ("sp", "ij"):
+        d = np.genfromtxt(tmp_path / name / "timeseries.csv", delimiter=",", names=True)
+        records[name] = d
+        for col, kind in (("hull_surge_m", "surge"), ("hull_pitch_rad", "pitch")):
+            p = welch_psd(d[col], 0.1, T)
+            f = modes.dominant(kind).frequency_hz
+            near = min(peak_frequencies(p, f_min=2.5 * p.df), key=lambda x: abs(x - f))
+            assert abs(near - f) <= p.df, (name, col, near, f)
+    # a damped free vibration does converge point by point: the two schemes' surge within 2 % (RMS; measured
+    # 0.94 %, a broken exchange is tens of per cent off)
+    a, b = records["sp"]["hull_surge_m"], records["ij"]["hull_surge_m"]
+    err = np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b ** 2))
+    print(f"\nauto (explicit) against ijcsa, Case 2 spring free vibration: {100 * err:.3f} %")
+    assert err < 0.02
 
 
 def test_case2_pitch_mode_under_each_reading():

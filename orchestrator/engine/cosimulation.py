@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.engine.coupling import (JACOBI, JACOBI_PAIRINGS, ExplicitMotionForce, choose_pairing, choose_scheme,
-                                          make_algorithm, scheme_class)
+from orchestrator.engine.coupling import (AUTO_EXPLICIT_GAIN, JACOBI, JACOBI_PAIRINGS, ExplicitMotionForce, Ijcsa,
+                                          choose_pairing, choose_scheme, make_algorithm, scheme_class)
 from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, rest_state
 from orchestrator.engine.observers import (FaceCrossingObserver, ProgressObserver, TendonShapeObserver,
                                            TimeSeriesObserver)
@@ -97,6 +97,7 @@ class FmuSystem:
             tension, lateral_mass, _ = rest_state(self.paths["hull"], sc)
             # the explicit exchange's loop gain of each pairing ({pairing: gain}); None for the others
             self.jacobi_gains = None
+            self.auto = run["coupling"] == "auto"
             if run["coupling"] == JACOBI or run["coupling"] in EXPLICIT_PAIRING:
                 self.jacobi_gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
                 self.scheme = choose_pairing(self.jacobi_gains) if run["coupling"] == JACOBI else run["coupling"]
@@ -105,6 +106,13 @@ class FmuSystem:
             else:
                 self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
                                             sc["tendon"]["length"], tension, float(run["macro_step"]))
+                if run["coupling"] == "auto" and self.scheme == Ijcsa.name:
+                    # the spring under a heavy hull: the explicit exchange in which the tendon follows the
+                    # hull, where its loop gain is small, is 10 times more accurate than ijcsa and 1.5
+                    # times faster (docs/coupling.md, "What auto picks")
+                    gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
+                    if gains["tendon-motion"] < AUTO_EXPLICIT_GAIN:
+                        self.jacobi_gains, self.scheme = gains, JACOBI_PAIRINGS["tendon-motion"].name
             cls = scheme_class(self.scheme)
             jacobi = getattr(cls, "whole_system", False)
             # with run.wave_evaluation = local (not for the explicit exchange, which is what other
@@ -385,9 +393,11 @@ class CoSimulation:
         status, message = end_status(end)
         if status == "failed" and fmus.scheme in EXPLICIT_PAIRING:
             gain = fmus.jacobi_gains[EXPLICIT_PAIRING[fmus.scheme]]
-            message += (f"\n  note: run.coupling = {fmus.scheme} is an explicit exchange (loop gain {gain:.3g} at this step, "
-                        "by the one-step estimate of docs/coupling.md): a stop like this one may be its numerical "
-                        "divergence rather than physics; the default coupling (auto) tells them apart")
+            other = ("run.coupling = ijcsa, whose steps converge," if fmus.auto else "the default coupling (auto)")
+            message += (f"\n  note: run.coupling = {fmus.scheme}{' (chosen by auto)' if fmus.auto else ''} is an "
+                        f"explicit exchange (loop gain {gain:.3g} at this step, by the one-step estimate of "
+                        f"docs/coupling.md): a stop like this one may be its numerical divergence rather than "
+                        f"physics; {other} tells them apart")
         extra["face_crossings"] = self.faces.record()
         return RunResult(status, self.out_dir, end.time, time.perf_counter() - t_wall0, message, diag, timing,
                          cols, extra)

@@ -8,7 +8,8 @@
 - ``explicit-jacobi`` (``jacobi``): every FMU steps from the outputs at t_n,
   as generic FMI masters do, in the pairing of smaller loop gain
   (``explicit-jacobi-hull-motion`` or ``explicit-jacobi-tendon-motion``).
-- ``auto``: :func:`choose_scheme`.
+- ``auto``: :func:`choose_scheme`; for the spring under a heavy hull the engine then takes the
+  explicit tendon-motion exchange where its loop gain is below ``AUTO_EXPLICIT_GAIN``.
 
 To add a scheme: a module here with a class on
 :class:`~orchestrator.engine.coupling.base.CouplingAlgorithm` (``name``,
@@ -25,7 +26,7 @@ from orchestrator.engine.coupling.motion_force import ExplicitMotionForce, Motio
 __all__ = ["Body", "MotionBody", "StepReport", "CouplingAlgorithm", "Ijcsa", "MotionForceNewton",
            "ExplicitMotionForce", "ExplicitJacobi", "ExplicitJacobiTendonMotion", "ALGORITHMS", "JACOBI",
            "JACOBI_SCHEMES", "SCHEMES", "make_algorithm", "scheme_class", "choose_scheme", "choose_pairing",
-           "AUTO_SPRING_GAIN"]
+           "AUTO_SPRING_GAIN", "AUTO_EXPLICIT_GAIN"]
 
 # the two-body algorithms
 ALGORITHMS = {cls.name: cls for cls in (MotionForceNewton, Ijcsa, ExplicitMotionForce)}
@@ -33,6 +34,10 @@ JACOBI_SCHEMES = {cls.name: cls for cls in JACOBI_PAIRINGS.values()}
 SCHEMES = ("auto", *ALGORITHMS, JACOBI, *JACOBI_SCHEMES)
 
 AUTO_SPRING_GAIN = 100.0
+AUTO_EXPLICIT_GAIN = 0.05
+"""Where ``auto`` would give the spring ``ijcsa`` (a heavy hull), the engine takes the explicit exchange
+in which the tendon follows the hull instead when that pairing's loop gain is below this: the paper's
+cases measure 8e-4 at 0.05 s, and there it is 10 times more accurate than ijcsa (docs/coupling.md)."""
 
 
 def scheme_class(name: str):
