@@ -21,7 +21,8 @@ identical. reproduce-quick.json was recorded again when the statistics' peak fre
 free-vibration runs was made the PSD peak above the decaying mean, as the peaks listed beside it
 (0.01 Hz, the first bin, before; 0.1 Hz now). The SSP files were recorded again when the sea gained
 its spectrum_table and elevation_series parameters (two empty String parameters per sea, nothing else),
-and when the sea's choices became Integer codes (the same values, another type).
+and when the sea's choices became Integer codes (the same values, another type). The spring's runs and
+reproduce-quick.json were recorded again when `auto` gave the spring the explicit tendon-motion exchange.
 Everything was recorded again for the paper's reading of the hull's added mass and the hull whose faces
 cross the surface (tests/data/record_baseline.py says what changed). Each failure names the first
 line, column or key that differs.

@@ -23,7 +23,10 @@ The quick reproduction's ``results.json`` was re-recorded when every JSON file b
 four infinite zero-upcrossing periods (runs that never cross their mean) are null now; nothing else
 changed. The SSP files were re-recorded when every choice of the FMUs became an Integer code (the sea's
 spectrum, stretching and frequency_rule, so that fmpy's SSP runner can set a JONSWAP sea); the runs,
-which set the same values through the codes, were unchanged.
+which set the same values through the codes, were unchanged. The spring's runs (case1-spring,
+case2-spring) and the quick reproduction's ``results.json`` were re-recorded when ``auto`` began to give
+the spring under a heavy hull the explicit tendon-motion exchange instead of ijcsa (docs/coupling.md,
+"What auto should pick"): the spring's numbers moved, no claim's verdict did.
 """
 from __future__ import annotations
 
