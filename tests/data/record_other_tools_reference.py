@@ -4,7 +4,9 @@
 
 For Case 1 (Hs 9 m) and Case 2 (Hs 2 m) with each tendon model, 600 s: our master's default run at
 0.05 s, except for the spring under Case 1, where its own default (ijcsa) is 5.3 % from its 0.005 s
-run and the reference is that run (docs/other-tools.md). The hull surge every 0.1 s goes into
+run and the reference is that run (docs/other-tools.md). Case 2's spring run was recorded when the
+default was still ijcsa (now the explicit tendon-motion exchange, 0.28 % from the converged run where
+ijcsa is 0.44 %: docs/coupling.md); it stays a run of our master within the test's 2 %. The hull surge every 0.1 s goes into
 ``other_tools_reference.npz`` beside this script, one array per ``<case>-<tendon>``, with the
 commit it was recorded at. The test compares to 2 % of the RMS: far above the last bits that another
 CPU's compiled kernels change, far below what a broken exchange gives. Recorded rather than run in
