@@ -26,7 +26,7 @@ spectrum, stretching and frequency_rule, so that fmpy's SSP runner can set a JON
 which set the same values through the codes, were unchanged. The spring's runs (case1-spring,
 case2-spring) and the quick reproduction's ``results.json`` were re-recorded when ``auto`` began to give
 the spring under a heavy hull the explicit tendon-motion exchange instead of ijcsa (docs/coupling.md,
-"What auto should pick"): the spring's numbers moved, no claim's verdict did.
+"What auto picks"): the spring's numbers moved, no claim's verdict did.
 """
 from __future__ import annotations
 
