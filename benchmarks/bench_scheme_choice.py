@@ -29,19 +29,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 # Case 2's seed 1 at Hs 9 m goes slack at 35 s (docs/model-decisions.md): seed 2's sea lasts 600 s with
 # the default scheme; Hs 2 m is the dry-top comparison of the paper-case tests
-OVERRIDES = {"case1": {}, "case2": {"waves": {"seed": 2}}}
 CASE2_SEAS = {"seed2": {"waves": {"seed": 2}}, "hs2": {"waves": {"Hs": 2.0}}}
 CANDIDATES = ("newton-motion-force", "ijcsa", "explicit-jacobi")
 H, H_REF, EARLY = 0.05, 0.005, 60.0
 
 
-def _run(case, tendon, scheme, h, T, fmu_dir, tmp, iterations=None):
+def _run(case, tendon, scheme, h, T, fmu_dir, tmp, overrides, iterations=None):
     from orchestrator.app.runner import run_scenario
     from orchestrator.app.scenario import load_scenario
     run = {"duration": T, "macro_step": h, "output_interval": 0.1, "coupling": scheme}
     if iterations:
         run["coupling_iterations"] = iterations
-    sc = load_scenario(case).with_overrides({**OVERRIDES[case], "tendon": {"model": tendon}, "run": run})
+    sc = load_scenario(case).with_overrides({**overrides, "tendon": {"model": tendon}, "run": run})
     out = Path(tmp) / f"{case}_{tendon}_{scheme}_{h}"
     t0 = time.perf_counter()
     res = run_scenario(sc, out, fmu_dir=fmu_dir, progress=False, log=lambda *a: None)
@@ -53,15 +52,15 @@ def _run(case, tendon, scheme, h, T, fmu_dir, tmp, iterations=None):
 
 
 def one(case, tendon, T, fmu_dir, case2_sea="seed2"):
-    OVERRIDES["case2"] = CASE2_SEAS[case2_sea]
+    sea = CASE2_SEAS[case2_sea] if case == "case2" else {}
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        tr, yr, st, end, wall_ref, _, _ = _run(case, tendon, "ijcsa", H_REF, T, fmu_dir, tmp, iterations=3)
+        tr, yr, st, end, wall_ref, _, _ = _run(case, tendon, "ijcsa", H_REF, T, fmu_dir, tmp, sea, iterations=3)
         if st != "completed":
             return [(case, tendon, "converged run", f"stopped at {end:g} s", None, None, None, None)]
         k = int(round(EARLY / 0.1))
         for scheme in CANDIDATES:
-            t, y, st, end, wall, name, iters = _run(case, tendon, scheme, H, T, fmu_dir, tmp)
+            t, y, st, end, wall, name, iters = _run(case, tendon, scheme, H, T, fmu_dir, tmp, sea)
             if st != "completed":
                 rows.append((case, tendon, name, f"stopped at {end:g} s", None, None, wall, iters))
                 continue

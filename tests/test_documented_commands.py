@@ -3,8 +3,8 @@ newcomer would type it at the top of the
 checkout (here a fresh folder holding a copy of its examples/, so that nothing is written into the
 checkout), with a fresh tlp-cosim cache (the FMUs built and the kernels compiled on first use): only the simulated
 durations are cut, and a Dask scheduler is started where the README names one. A command that cannot
-run here is listed in SKIPPED with the reason, and a listed command the README no longer has fails
-the test, so neither list goes stale."""
+run here is listed in SKIPPED with the reason, and a listed command that the docs no longer hold
+fails the test, so neither list goes stale."""
 import os
 import re
 import shlex

@@ -163,10 +163,10 @@ class Scenario:
             w["Hs"] = 0.0
         return w
 
-    def waves_fmu_parameters(self) -> dict:
+    def waves_fmu_parameters(self, prefix: str = "") -> dict:
         """:meth:`waves_parameters` as the FMUs take them: each choice (spectrum, stretching, frequency
-        rule) as its Integer code."""
-        return sea_fmi_values(self.waves_parameters())
+        rule) as its Integer code, each name ``prefix + name`` (``waves_`` for a body's own sea)."""
+        return sea_fmi_values({prefix + k: v for k, v in self.waves_parameters().items()}, prefix)
 
 
 def _validate(d: dict, origin: str) -> Scenario:

@@ -3,11 +3,12 @@
 The FMUs' kernels are numba functions compiled on first call and cached per version of their sources
 (``fmus/common/jit.py``). Left to the run, the compile happens inside its first steps: 20 to 70 s with
 no word on the console, a progress rate of 0.1 sim-s/s and no ETA. Here, when this machine has no
-cache for the FMUs' sources, two child processes (the hull's kernels and the tendon's, each with the
-wave kernels its local sea needs: numba compiles one function at a time under the GIL, so processes
-are how it compiles in parallel; the one copy of the package the FMUs of a build share is compiled
-once) drive the FMUs through FMI for a few steps in the modes the master uses, and a third compiles this project's own copy of the kernels that the master calls after a run
-(the modes), while this process prints
+cache for the FMUs' sources, three child processes compile at once (numba compiles one function at a
+time under the GIL, so processes are how it compiles in parallel; the FMUs of a build share one copy
+of the package, compiled once): one drives the hull FMU in each hinge mode (with its own sea only
+beside the spring), one the tendon FMU with its own sea and the waves FMU, a few steps each through
+FMI, and one compiles this project's own copy of the kernels the master calls after a run (the
+modes). Meanwhile this process prints
 
     compiling the physics kernels (once per version of the sources): 12 s of about 20 s
 
@@ -69,7 +70,7 @@ def warm_kernels(sc, paths: dict, log=print, progress: bool = True, stream=None)
     t0 = time.perf_counter()
     children = [subprocess.Popen([sys.executable, "-c", "from orchestrator.app.warmup import _child; _child()",
                                   role], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.DEVNULL, text=True, env={**os.environ})
+                                 stderr=subprocess.DEVNULL, text=True)
                 for role in ("hull", "tendon", "master")]
     for c in children:
         try:
@@ -114,20 +115,16 @@ def warm_for(scenarios, fmu_dir, log=print) -> None:
 
 
 def _child() -> None:
-    """A warm-up process: ``sys.argv[1]`` is the role (hull or tendon), stdin the scenario and the FMU
-    files. Drives that FMU for a few steps in each mode the master uses, with its own sea."""
+    """A warm-up process: ``sys.argv[1]`` is the role (hull, tendon or master), stdin the scenario and
+    the FMU files."""
     role = sys.argv[1]
     doc = json.loads(sys.stdin.read())
     from fmus.common.hinge import HINGE_MODES
     from orchestrator.app.limits import static_top_tension
     from orchestrator.app.scenario import scenario_from_data
-    from orchestrator.engine.slave import Slave
+    from orchestrator.engine.initialise import hull_fmu_parameters
     sc = scenario_from_data(doc["scenario"], doc["origin"])
-    path = doc["paths"].get(role)
-    sea = {"local_waves": True, **{"waves_" + k: v for k, v in sc.waves_fmu_parameters().items()}}
     h = float(sc["run"]["macro_step"])
-    height = float(sc["tendon"]["length"])
-    tension = static_top_tension(sc)
     if role == "master":
         # this project's own copy of the physics, which the master calls after a run (the modes that
         # set the figures' PSD segments) and the monolithic reference runs
@@ -136,25 +133,27 @@ def _child() -> None:
             natural_modes(sc, 1)
         except Exception:  # noqa: BLE001 - best effort, as the FMUs' warm-up
             pass
-    elif role == "hull":
-        # the wave kernels are the beam's child's (the hull's own take longest): the hull takes its sea
+        os._exit(0)
+    sea = {"local_waves": True, **sc.waves_fmu_parameters("waves_")}
+    height = float(sc["tendon"]["length"])
+    tension = static_top_tension(sc)
+    if role == "hull":
+        # the wave kernels are the tendon's child's (the hull's own take longest): the hull takes its sea
         # only beside the spring, which has none
-        hp = {**sc.hull_parameters(), **(sea if sc["tendon"]["model"] == "spring" else {}),
-              "initial_hinge_height": height}
-        hp["stop_on_submergence"] = bool(hp["stop_on_submergence"])
+        own_sea = sea if sc["tendon"]["model"] == "spring" else {}
         for mode in HINGE_MODES:
-            _drive(Slave, path, {**hp, "hinge_mode": HINGE_MODES.index(mode)},
+            _drive(doc["paths"]["hull"], {**hull_fmu_parameters(sc, mode), **own_sea, "initial_hinge_height": height},
                    {"hinge_fx": tension, "hinge_fy": 0.0, "hinge_x_end": height, "hinge_y_end": 0.0,
                     "hinge_vx_end": 0.0, "hinge_vy_end": 0.0}, h)
     else:
-        _drive(Slave, path, {**sc.tendon_parameters(), **sea}, {"hinge_fx": tension, "hinge_fy": 0.0}, h)
+        _drive(doc["paths"]["tendon"], {**sc.tendon_parameters(), **sea}, {"hinge_fx": tension, "hinge_fy": 0.0}, h)
         # and the waves FMU: the elevation the hull takes at its waterline, the kinematics at stations
-        _drive(Slave, doc["paths"]["waves"], sc.waves_fmu_parameters(), {}, h)
-    sys.stdout.flush()
+        _drive(doc["paths"]["waves"], sc.waves_fmu_parameters(), {}, h)
     os._exit(0)        # past the FMUs' teardown: the warm-up's work is in the cache
 
 
-def _drive(Slave, path, parameters, inputs, h, steps: int = 3) -> None:
+def _drive(path, parameters, inputs, h, steps: int = 3) -> None:
+    from orchestrator.engine.slave import Slave
     s = Slave(path, "warmup")
     try:
         s.initialize(0.0, parameters, inputs=inputs)

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from orchestrator.engine.bodies import FmuForceBody, FmuMotionBody
-from orchestrator.engine.coupling import (AUTO_EXPLICIT_GAIN, JACOBI, JACOBI_PAIRINGS, ExplicitMotionForce, Ijcsa,
-                                          choose_pairing, choose_scheme, make_algorithm, scheme_class)
+from orchestrator.engine.coupling import (JACOBI, JACOBI_PAIRINGS, ExplicitMotionForce, choose_pairing, choose_scheme,
+                                          make_algorithm, scheme_class)
 from orchestrator.engine.initialise import explicit_loop_gains, initialise_system, rest_state
 from orchestrator.engine.observers import (FaceCrossingObserver, ProgressObserver, TendonShapeObserver,
                                            TimeSeriesObserver)
@@ -104,15 +104,17 @@ class FmuSystem:
                 if not run["allow_unstable_coupling"]:
                     _refuse_unstable(self.scheme, self.jacobi_gains, float(run["macro_step"]))
             else:
+                gains = {}
+
+                def tendon_motion_gain():
+                    gains.update(explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"])))
+                    return gains["tendon-motion"]
+
                 self.scheme = choose_scheme(run["coupling"], sc["tendon"]["model"], lateral_mass,
-                                            sc["tendon"]["length"], tension, float(run["macro_step"]))
-                if run["coupling"] == "auto" and self.scheme == Ijcsa.name:
-                    # the spring under a heavy hull: the explicit exchange in which the tendon follows the
-                    # hull, where its loop gain is small, is 10 times more accurate than ijcsa and 1.5
-                    # times faster (docs/coupling.md, "What auto picks")
-                    gains = explicit_loop_gains(self.paths, sc, tension, float(run["macro_step"]))
-                    if gains["tendon-motion"] < AUTO_EXPLICIT_GAIN:
-                        self.jacobi_gains, self.scheme = gains, JACOBI_PAIRINGS["tendon-motion"].name
+                                            sc["tendon"]["length"], tension, float(run["macro_step"]),
+                                            tendon_motion_gain)
+                if self.scheme in EXPLICIT_PAIRING:
+                    self.jacobi_gains = gains
             cls = scheme_class(self.scheme)
             jacobi = getattr(cls, "whole_system", False)
             # with run.wave_evaluation = local (not for the explicit exchange, which is what other

@@ -16,10 +16,11 @@ from fmus.common.hinge import COMPLIANCE, COMPLIANCE_POSITION, COMPLIANCE_VELOCI
 from orchestrator.engine.slave import Slave
 from orchestrator.engine.system import SystemSizes
 
-__all__ = ["static_state", "static_tension", "rest_state", "initialise_system", "explicit_loop_gains"]
+__all__ = ["static_state", "static_tension", "rest_state", "initialise_system", "explicit_loop_gains",
+           "hull_fmu_parameters"]
 
 
-def _hull_parameters(sc, hinge_mode: str = "prescribed") -> dict:
+def hull_fmu_parameters(sc, hinge_mode: str = "prescribed") -> dict:
     """The hull FMU's parameters of ``sc``, in ``hinge_mode`` (by name; the FMU takes its code)."""
     hp = sc.hull_parameters()
     for k in ("stop_on_submergence",):
@@ -33,7 +34,7 @@ def static_state(hull_fmu, sc, height: float) -> tuple[float, float]:
     equilibrium."""
     probe = Slave(hull_fmu, "hull_equilibrium")
     try:
-        probe.initialize(0.0, {**_hull_parameters(sc, "fixed"), "initial_hinge_height": height})
+        probe.initialize(0.0, {**hull_fmu_parameters(sc, "fixed"), "initial_hinge_height": height})
         out = probe.get(["tension_demand", "lateral_mass"])
         return out["tension_demand"], out["lateral_mass"]
     finally:
@@ -82,7 +83,7 @@ def explicit_loop_gains(paths: dict, sc, tension: float, step: float) -> dict:
 
     An explicit exchange is stable where its gain is below one."""
     extra = {"hold_inputs_until": 0.0}
-    hp = _hull_parameters(sc)
+    hp = hull_fmu_parameters(sc)
     with Slave(paths["tendon"], "tendon_gain") as t:
         t.initialize(0.0, {**sc.tendon_parameters(), **extra}, inputs={"hinge_fx": tension, "hinge_fy": 0.0})
         top = t.get(["hinge_x", "hinge_y", "hinge_vx", "hinge_vy"])
@@ -126,11 +127,11 @@ def initialise_system(slaves: dict, paths: dict, sc, sizes: SystemSizes, hull_mo
     tendon_pairing = {"top_motion_input": True, "extrapolate_inputs": True} if tendon_motion else {}
     if tendon_motion:
         hull_mode = "prescribed"
-    sea = {"waves_" + k: v for k, v in sc.waves_fmu_parameters().items()}
+    sea = sc.waves_fmu_parameters("waves_")
     sea_hull = {"local_waves": True, **sea} if local["hull"] else {}
     sea_tendon = {"local_waves": True, "waves_displaced": bool(run["displaced_kinematics"]), **sea} \
         if local["tendon"] else {}
-    hp = _hull_parameters(sc, hull_mode)
+    hp = hull_fmu_parameters(sc, hull_mode)
     hull, tendon, waves = slaves["hull"], slaves["tendon"], slaves["waves"]
     T0 = tension
     # with an initial offset the top sits lower (the setdown), so the tension is taken again there: the

@@ -8,8 +8,7 @@
 - ``explicit-jacobi`` (``jacobi``): every FMU steps from the outputs at t_n,
   as generic FMI masters do, in the pairing of smaller loop gain
   (``explicit-jacobi-hull-motion`` or ``explicit-jacobi-tendon-motion``).
-- ``auto``: :func:`choose_scheme`; for the spring under a heavy hull the engine then takes the
-  explicit tendon-motion exchange where its loop gain is below ``AUTO_EXPLICIT_GAIN``.
+- ``auto``: :func:`choose_scheme`.
 
 To add a scheme: a module here with a class on
 :class:`~orchestrator.engine.coupling.base.CouplingAlgorithm` (``name``,
@@ -35,9 +34,9 @@ SCHEMES = ("auto", *ALGORITHMS, JACOBI, *JACOBI_SCHEMES)
 
 AUTO_SPRING_GAIN = 100.0
 AUTO_EXPLICIT_GAIN = 0.05
-"""Where ``auto`` would give the spring ``ijcsa`` (a heavy hull), the engine takes the explicit exchange
-in which the tendon follows the hull instead when that pairing's loop gain is below this: the paper's
-cases measure 8e-4 at 0.05 s, and there it is 10 times more accurate than ijcsa (docs/coupling.md)."""
+"""Below this loop gain of the explicit tendon-motion pairing, ``auto`` gives the spring under a heavy hull
+that exchange rather than ``ijcsa``: the paper's cases measure 3e-5 and 7e-6 at 0.05 s, and there it is
+up to 15 times more accurate than ijcsa and 1.5 times faster (docs/coupling.md)."""
 
 
 def scheme_class(name: str):
@@ -61,22 +60,26 @@ def make_algorithm(name: str, a: Body, b: Body, lam0, **options) -> CouplingAlgo
 
 
 def choose_scheme(requested: str, tendon_model: str, hull_mass: float, tendon_length: float, tension: float,
-                  step: float) -> str:
+                  step: float, tendon_motion_gain=None) -> str:
     """The scheme a run uses. ``auto``: the motion/force Newton, except for the massless spring under
     a hull heavy enough that the Newton's loop gain M L / (T H^2) [-] exceeds ``AUTO_SPRING_GAIN``
-    (``hull_mass`` M: the hull's lateral mass at the hinge, added mass included), which gets the
-    force/force scheme ``ijcsa``. That gain is the hull's
-    inertial step impedance M/H [kg/s] times the massless link's velocity compliance L/(T H)
+    (``hull_mass`` M: the hull's lateral mass at the hinge, added mass included). That gain is the
+    hull's inertial step impedance M/H [kg/s] times the massless link's velocity compliance L/(T H)
     [s/kg]; the hull's impedance is an approximate Newton matrix, which such a gain amplifies past
-    convergence, while the force/force gap equation is dominated by the spring's own compliance,
-    which is exact. A light free hull, in turn, spins under force/force coupling (docs/coupling.md).
-    ``tension`` [N] is the static top tension, which the engine takes from the hull FMU."""
+    convergence. Such a spring gets the explicit exchange in which the tendon follows the hull where
+    that pairing's loop gain (``tendon_motion_gain()``, called only then: it probes the FMUs) is below
+    ``AUTO_EXPLICIT_GAIN``, else the force/force scheme ``ijcsa``, whose gap equation is dominated by
+    the spring's own compliance, which is exact (docs/coupling.md, "What auto picks"). A light free
+    hull, in turn, spins under force/force coupling. ``tension`` [N] is the static top tension, which
+    the engine takes from the hull FMU."""
     if requested == JACOBI:
         raise ValueError(f"{JACOBI!r} needs the explicit loop gains: resolve it with choose_pairing")
     if requested != "auto":
         scheme_class(requested)
         return requested
     if tendon_model == "spring" and loop_gain(hull_mass, tendon_length, tension, step) > AUTO_SPRING_GAIN:
+        if tendon_motion_gain is not None and tendon_motion_gain() < AUTO_EXPLICIT_GAIN:
+            return JACOBI_PAIRINGS["tendon-motion"].name
         return Ijcsa.name
     return MotionForceNewton.name
 
