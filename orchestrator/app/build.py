@@ -261,6 +261,33 @@ def build_all(out_dir: Path | str = DEFAULT_OUT, config: BuildConfig = BuildConf
         raise ValueError(f"--out {out_dir}: inside the FMUs' source package ({FMUS_DIR}), which every build "
                          "copies into its FMUs (each later build would carry the earlier ones); choose a folder "
                          "outside it, for example build/fmus")
+    # two builds into one folder at once: the second waits, then finds the first's manifest (checked
+    # unlocked, it saw the first's FMUs before their manifest and refused them as not ours)
+    lock = _wait_for_lock(out)
+    try:
+        return _build_all_locked(out, config, only, log, FmuBuilder)
+    finally:
+        lock.release()
+
+
+BUILD_LOCK_WAIT_S = 900.0
+"""How long a build waits for another build of the same folder to finish [s]."""
+
+
+def _wait_for_lock(out: Path):
+    from orchestrator.app.ownership import FolderBusyError, FolderLock
+    import time
+    deadline = time.monotonic() + BUILD_LOCK_WAIT_S
+    while True:
+        try:
+            return FolderLock(out, f"tlp-cosim build --out {out}").acquire()
+        except FolderBusyError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
+
+
+def _build_all_locked(out: Path, config: BuildConfig, only, log, FmuBuilder) -> dict[str, Path]:
     files = [f"{spec.model_identifier}.fmu" for spec in available_specs()] + ["build-info.json"]
     _check_build_folder(out, files)
     out.mkdir(parents=True, exist_ok=True)
